@@ -1,0 +1,98 @@
+"""The tonal art map: images per resolution level and tone, and the strokes they are made of."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .raster import luma
+from .strokes import StrokeArrays
+
+MAX_TONES = 255
+MAX_SIZE = 1024
+MIN_SIZE = 8
+
+
+def default_tones(n: int) -> np.ndarray:
+    """n evenly spaced darkness targets j / (n + 1): neither blank paper nor solid ink.
+
+    With n = 2^k - 1 these are the paper's tones: 127 gives 1/128 ... 127/128, which the `paper` volume
+    layout splits into 64 tones at the finest level, 32 at the next, and so on.
+    """
+    return np.arange(1, n + 1, dtype=np.float64) / (n + 1)
+
+
+def check_tones(tones: int | Sequence[float] | np.ndarray) -> np.ndarray:
+    if isinstance(tones, (int, np.integer)):
+        if not 1 <= tones <= MAX_TONES:
+            raise ValueError(f"tone count must be between 1 and {MAX_TONES}, got {tones}")
+        return default_tones(int(tones))
+    arr = np.asarray(tones, dtype=np.float64).ravel()
+    if len(arr) == 0:
+        raise ValueError("no tones given")
+    if len(arr) > MAX_TONES:
+        raise ValueError(f"at most {MAX_TONES} tones, got {len(arr)}")
+    if not np.all(np.isfinite(arr)) or arr.min() <= 0 or arr.max() > 1:
+        raise ValueError("tones must be darkness values in (0, 1]")
+    if np.any(np.diff(arr) <= 0):
+        raise ValueError("tones must be strictly increasing")
+    return arr
+
+
+def check_sizes(sizes: Sequence[int]) -> tuple[int, ...]:
+    sizes = tuple(int(s) for s in sizes)
+    if not sizes:
+        raise ValueError("no level sizes given")
+    for s in sizes:
+        if s < MIN_SIZE or s > MAX_SIZE or s & (s - 1):
+            raise ValueError(f"level sizes must be powers of two from {MIN_SIZE} to {MAX_SIZE}, got {s}")
+    if any(b >= a for a, b in zip(sizes, sizes[1:], strict=False)):
+        raise ValueError(f"level sizes must decrease from the finest, got {list(sizes)}")
+    return sizes
+
+
+def darkness(images: np.ndarray, color: bool) -> np.ndarray:
+    """Mean darkness of uint8 images (..., s, s) grey or (..., s, s, 3) colour: 0 = paper, 1 = ink."""
+    img = images.astype(np.float64) / 255.0
+    light = luma(img) if color else img
+    return 1.0 - light.mean(axis=(-2, -1))
+
+
+@dataclass
+class Tam:
+    sizes: tuple[int, ...]  # finest first
+    tones: np.ndarray  # (T,) target darkness of each column
+    images: list[np.ndarray]  # per level: (T, s, s) grey or (T, s, s, 3) RGB, uint8, 255 = paper
+    style: str = "custom"
+    params: dict[str, Any] = field(default_factory=dict)
+    seed: int = 0
+    palette: list[list[float]] | None = None
+    strokes: StrokeArrays | None = None
+    # Stroke k is in image (level l, column t) iff stroke_level[k] >= l and stroke_column[k] <= t,
+    # levels counted from the finest (0): nesting in tone and scale holds by construction.
+    stroke_level: np.ndarray | None = None
+    stroke_column: np.ndarray | None = None
+    reached: np.ndarray | None = None  # (L, T) bool: False where the style could not reach the tone
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if len(self.images) != len(self.sizes):
+            raise ValueError("one image stack per level size is needed")
+        for s, img in zip(self.sizes, self.images, strict=True):
+            if img.dtype != np.uint8 or img.shape[:3] != (len(self.tones), s, s) or img.ndim not in (3, 4):
+                raise ValueError(f"level {s}: images must be uint8 of shape ({len(self.tones)}, {s}, {s}[, 3])")
+
+    @property
+    def is_color(self) -> bool:
+        return self.images[0].ndim == 4
+
+    @property
+    def achieved(self) -> np.ndarray:
+        """(L, T) mean darkness of every stored image."""
+        return np.stack([darkness(img, self.is_color) for img in self.images])
+
+    def level_tones(self, level: int) -> np.ndarray:
+        return self.achieved[level]
