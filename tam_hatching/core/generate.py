@@ -98,11 +98,9 @@ def generate(
     levels: list[int] = []
     columns: list[int] = []
     stalled = np.zeros(n_lev, bool)
-    reached = np.zeros((n_lev, n_tones), bool)
 
     for j, target in enumerate(tone_arr):
         color = np.zeros(3) if pal is None else palette_color(pal, target)
-        ink = color[:1] if pal is None else color
         done = stalled.copy()
         recent = [deque(maxlen=_STALL_WINDOW) for _ in range(n_lev)]
         while len(strokes) < max_strokes:
@@ -128,7 +126,6 @@ def generate(
             stalled[:] = True  # stroke budget spent: nothing darker can be reached
         for lv, c in enumerate(canvases):
             images[lv][j] = c.snapshot()
-            reached[lv, j] = not stalled[lv]
         if progress is not None and progress((j + 1) / n_tones) is False:
             raise Cancelled()
 
@@ -141,9 +138,7 @@ def generate(
         seed=int(seed),
         palette=None if pal is None else pal.tolist(),
         strokes=StrokeArrays.from_strokes(strokes),
-        stroke_level=np.array(levels, np.int16),
-        stroke_column=np.array(columns, np.int16),
-        reached=reached,
+        stroke_columns=_first_columns(levels, columns, n_lev, n_tones),
     )
 
 
@@ -186,3 +181,10 @@ def _commit(
             canvases[lv].commit(patch, new, new_light, gain)
         return start
     return None
+
+
+def _first_columns(levels: list[int], columns: list[int], n_lev: int, n_tones: int) -> np.ndarray:
+    """A stroke added in column j with coarsest level L is in every level <= L from column j on."""
+    lv = np.arange(n_lev)[None, :]
+    first = np.where(lv <= np.array(levels, np.int64)[:, None], np.array(columns, np.int64)[:, None], n_tones)
+    return first.reshape(-1, n_lev).astype(np.int16)

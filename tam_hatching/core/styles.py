@@ -64,8 +64,18 @@ PRESETS: dict[str, StyleParams] = {
     # Chalk and charcoal, as the paper's hand: one direction in the highlights, cross-hatching only in
     # the shading, broad grainy strokes whose overlaps do not darken.
     "chalk": StyleParams(
-        length=(0.18, 0.38), width=2.6, width_jitter=0.15, taper=0.45, angle=60.0, angle_jitter=8.0,
-        bow=0.03, opacity=(0.75, 1.0), cross_angle=75.0, cross_from=0.5, compositing="chalk", grain=0.45,
+        length=(0.18, 0.38),
+        width=2.6,
+        width_jitter=0.15,
+        taper=0.45,
+        angle=60.0,
+        angle_jitter=8.0,
+        bow=0.03,
+        opacity=(0.75, 1.0),
+        cross_angle=75.0,
+        cross_from=0.5,
+        compositing="chalk",
+        grain=0.45,
     ),
 }
 STYLES = tuple(PRESETS)

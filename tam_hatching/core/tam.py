@@ -16,6 +16,12 @@ MAX_SIZE = 1024
 MIN_SIZE = 8
 
 
+def tone_tolerance(size: int) -> float:
+    """How close a level's mean darkness must come to its target: one stroke of a 32x32 level is a
+    larger step than one of a 256x256 level."""
+    return 0.01 if size >= 64 else 0.02
+
+
 def default_tones(n: int) -> np.ndarray:
     """n evenly spaced darkness targets j / (n + 1): neither blank paper nor solid ink.
 
@@ -71,11 +77,10 @@ class Tam:
     seed: int = 0
     palette: list[list[float]] | None = None
     strokes: StrokeArrays | None = None
-    # Stroke k is in image (level l, column t) iff stroke_level[k] >= l and stroke_column[k] <= t,
-    # levels counted from the finest (0): nesting in tone and scale holds by construction.
-    stroke_level: np.ndarray | None = None
-    stroke_column: np.ndarray | None = None
-    reached: np.ndarray | None = None  # (L, T) bool: False where the style could not reach the tone
+    # (n, L) int16: the first column in which stroke k appears at level l (levels from the finest, 0), or
+    # T where it never does. Stroke k is in image (l, t) iff stroke_columns[k, l] <= t, so nesting in tone
+    # is built in, and nesting in scale is stroke_columns[k, l] >= stroke_columns[k, l - 1].
+    stroke_columns: np.ndarray | None = None
     name: str = ""
 
     def __post_init__(self) -> None:
@@ -83,7 +88,9 @@ class Tam:
             raise ValueError("one image stack per level size is needed")
         for s, img in zip(self.sizes, self.images, strict=True):
             if img.dtype != np.uint8 or img.shape[:3] != (len(self.tones), s, s) or img.ndim not in (3, 4):
-                raise ValueError(f"level {s}: images must be uint8 of shape ({len(self.tones)}, {s}, {s}[, 3])")
+                raise ValueError(
+                    f"level {s}: images must be uint8 of shape ({len(self.tones)}, {s}, {s}[, 3])"
+                )
 
     @property
     def is_color(self) -> bool:
@@ -94,5 +101,8 @@ class Tam:
         """(L, T) mean darkness of every stored image."""
         return np.stack([darkness(img, self.is_color) for img in self.images])
 
-    def level_tones(self, level: int) -> np.ndarray:
-        return self.achieved[level]
+    @property
+    def reached(self) -> np.ndarray:
+        """(L, T) bool: the image is within tolerance of its target tone."""
+        tol = np.array([tone_tolerance(s) for s in self.sizes])[:, None]
+        return np.abs(self.achieved - self.tones[None, :]) <= tol

@@ -1,0 +1,186 @@
+"""Packing a TAM for the three rendering schemes, and what each costs in GPU memory.
+
+- volume (Webb et al. 2002, Section 3.1): per level a stack of tone slices, tone being the third texture
+  axis. Layout `paper` interleaves tones across levels as the paper had to; `full` keeps every tone at
+  every level, which 2002 hardware could not (mipmapping shrank the tone axis with the spatial ones).
+- thresholds (Section 3.2): per texel a piecewise-constant transfer function, at most one transition per
+  tone bin, in 4 RGBA8 textures per level.
+- six-tone (Praun et al. 2001): six tones in the RGB channels of two textures per level.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .raster import LUMA
+from .tam import Tam
+
+LAYOUTS = ("full", "paper")
+MAX_BINS = 7
+BIN_POWER = 1.5  # > 1: bins narrow toward the dark end, where strokes crowd
+NO_TRANSITION = 255  # position of an empty bin (its height is 0)
+
+
+def grey_stack(tam: Tam, level: int) -> np.ndarray:
+    """(T, s, s) uint8 lightness of a level; colour TAMs by Rec. 709 luma."""
+    img = tam.images[level]
+    if not tam.is_color:
+        return img
+    return np.rint(img.astype(np.float64) @ LUMA).clip(0, 255).astype(np.uint8)
+
+
+@dataclass(frozen=True)
+class VolumePack:
+    layout: str
+    levels: list[np.ndarray]  # per level (T_l, s, s, C) uint8, C = 1 grey or 3 RGB; 255 = paper
+    tones: list[np.ndarray]  # per level (T_l,) target darkness of each slice
+    achieved: list[np.ndarray]  # per level (T_l,) measured darkness of each slice
+
+    @property
+    def gpu_bytes(self) -> int:
+        # RGB has no 8-bit three-channel GPU format: it sits as RGBA8.
+        return sum(v.shape[0] * v.shape[1] * v.shape[2] * (1 if v.shape[3] == 1 else 4) for v in self.levels)
+
+
+def paper_columns(n_tones: int, level: int) -> np.ndarray:
+    """Column indices of the `paper` layout at a level: 1-based j with j = 2^level (mod 2^(level+1))."""
+    j = np.arange(1, n_tones + 1)
+    return np.nonzero(j % (2 ** (level + 1)) == 2**level)[0]
+
+
+def volume(tam: Tam, layout: str = "full") -> VolumePack:
+    if layout not in LAYOUTS:
+        raise ValueError(f"unknown volume layout {layout!r} (choose from {', '.join(LAYOUTS)})")
+    achieved = tam.achieved
+    levels, tones, ach = [], [], []
+    for lv, img in enumerate(tam.images):
+        cols = np.arange(len(tam.tones)) if layout == "full" else paper_columns(len(tam.tones), lv)
+        if len(cols) == 0:
+            raise ValueError(
+                f"the paper layout needs at least {2 ** (lv + 1) - 1} tones for {len(tam.sizes)} levels; "
+                f"this TAM has {len(tam.tones)} (generate 2^k - 1 tones, e.g. 127)"
+            )
+        stack = img[cols]
+        levels.append(np.ascontiguousarray(stack if tam.is_color else stack[..., None]))
+        tones.append(tam.tones[cols])
+        ach.append(achieved[lv, cols])
+    return VolumePack(layout, levels, tones, ach)
+
+
+@dataclass(frozen=True)
+class ThresholdPack:
+    levels: list[np.ndarray]  # per level (4, s, s, 4) uint8: x0-3 | x4-6, modulation | h0-3 | h4-6, splotch
+    bin_edges: np.ndarray  # (bins + 1,) darkness
+
+    @property
+    def gpu_bytes(self) -> int:
+        return sum(v.size for v in self.levels)
+
+
+def bin_edges(bins: int = MAX_BINS, power: float = BIN_POWER) -> np.ndarray:
+    if not 1 <= bins <= MAX_BINS:
+        raise ValueError(f"between 1 and {MAX_BINS} threshold bins, got {bins}")
+    return 1.0 - (1.0 - np.linspace(0.0, 1.0, bins + 1)) ** power
+
+
+def transition_tones(tones: np.ndarray) -> np.ndarray:
+    """Where a texel takes column j's darkness: midway from the previous column's tone (0 before the first).
+
+    At each column's own tone the transfer function then equals that column exactly.
+    """
+    return 0.5 * (np.concatenate([[0.0], tones[:-1]]) + tones)
+
+
+def thresholds(tam: Tam, seed: int = 0, bins: int = MAX_BINS, power: float = BIN_POWER) -> ThresholdPack:
+    """Per texel, at most one transition per tone bin: the bin's heights summed, its position one of its
+    transitions, drawn at random (seeded) with odds proportional to height, so the larger step wins most
+    often and bin boundaries come out rough rather than banded."""
+    edges = bin_edges(bins, power)
+    mids = transition_tones(tam.tones)
+    xq = np.clip(np.rint(mids * 255), 1, 255).astype(np.uint8)  # 0 would ink blank paper at tone 0
+    col_bin = np.clip(np.searchsorted(edges, mids, side="right") - 1, 0, bins - 1)
+    rng = np.random.default_rng(seed)
+    levels = []
+    for lv, size in enumerate(tam.sizes):
+        dark = 255 - grey_stack(tam, lv).astype(np.int16)  # (T, s, s) integer darkness
+        steps = np.diff(dark, axis=0, prepend=0)  # >= 0: TAM images nest
+        if steps.min() < 0:
+            raise ValueError(f"level {size}: a texel gets lighter toward darker tones (TAM does not nest)")
+        x = np.full((MAX_BINS, size, size), NO_TRANSITION, np.uint8)
+        h = np.zeros((MAX_BINS, size, size), np.uint8)
+        for b in range(bins):
+            cols = np.nonzero(col_bin == b)[0]
+            if len(cols) == 0:
+                continue
+            cum = np.cumsum(steps[cols], axis=0)  # (k, s, s)
+            total = cum[-1]
+            u = rng.random((size, size)) * total
+            pick = np.argmax(cum > u[None], axis=0)  # first column whose running height passes u
+            x[b] = np.where(total > 0, xq[cols][pick], NO_TRANSITION)
+            h[b] = total.astype(np.uint8)
+        full = np.full((size, size), 255, np.uint8)  # modulation and splotch masks: everywhere
+        tex = np.stack(
+            [
+                np.stack([x[0], x[1], x[2], x[3]], axis=-1),
+                np.stack([x[4], x[5], x[6], full], axis=-1),
+                np.stack([h[0], h[1], h[2], h[3]], axis=-1),
+                np.stack([h[4], h[5], h[6], full], axis=-1),
+            ]
+        )
+        levels.append(tex)
+    return ThresholdPack(levels, edges)
+
+
+def evaluate_thresholds(level: np.ndarray, tone: float | np.ndarray) -> np.ndarray:
+    """Darkness the threshold shader computes at texel centres: sum of heights whose position <= tone.
+
+    `tone` is a scalar or an (s, s) array (per-pixel tone, as with a modulation texture).
+    """
+    x = np.concatenate([level[0], level[1][..., :3]], axis=-1).astype(np.float32) / 255.0
+    h = np.concatenate([level[2], level[3][..., :3]], axis=-1).astype(np.float32) / 255.0
+    d = np.asarray(tone, np.float32)[..., None] if np.ndim(tone) else np.float32(tone)
+    return (h * (d >= x)).sum(axis=-1)
+
+
+@dataclass(frozen=True)
+class SixPack:
+    levels: list[np.ndarray]  # per level (2, s, s, 3) uint8, 255 = paper: tones 0-2 | tones 3-5
+    tones: np.ndarray  # (6,) target darkness of the six columns
+    columns: np.ndarray  # (6,) which TAM columns they are
+
+    @property
+    def gpu_bytes(self) -> int:
+        return sum(v.shape[0] * v.shape[1] * v.shape[2] * 4 for v in self.levels)  # RGB sits as RGBA8
+
+
+def six_tone(tam: Tam) -> SixPack:
+    """Six columns spread evenly up to the darkest, as Praun et al. 2001 rendered (paper white below)."""
+    n = len(tam.tones)
+    if n < 6:
+        raise ValueError(f"the six-tone scheme needs at least 6 tones, this TAM has {n}")
+    wanted = tam.tones[-1] * np.arange(1, 7) / 6.0
+    cols = np.abs(tam.tones[None, :] - wanted[:, None]).argmin(axis=1)
+    for i in range(1, 6):  # keep them distinct and increasing when tones are sparse
+        cols[i] = max(cols[i], cols[i - 1] + 1)
+    cols = np.minimum(cols, n - 6 + np.arange(6))
+    levels = []
+    for lv in range(len(tam.sizes)):
+        g = grey_stack(tam, lv)[cols]  # (6, s, s)
+        levels.append(np.stack([np.moveaxis(g[0:3], 0, -1), np.moveaxis(g[3:6], 0, -1)]))
+    return SixPack(levels, tam.tones[cols], cols)
+
+
+def memory_table(tam: Tam) -> list[tuple[str, int]]:
+    """Bytes each packing takes on the GPU, one texture per level and no mip chains (the shaders choose
+    levels themselves)."""
+    rows = [(f"volume ({lay})", volume(tam, lay).gpu_bytes) for lay in LAYOUTS if _paper_ok(tam, lay)]
+    rows.append(("thresholds (7 bins)", thresholds(tam).gpu_bytes))
+    if len(tam.tones) >= 6:
+        rows.append(("six-tone", six_tone(tam).gpu_bytes))
+    return rows
+
+
+def _paper_ok(tam: Tam, layout: str) -> bool:
+    return layout == "full" or len(tam.tones) >= 2 ** len(tam.sizes) - 1
