@@ -1,0 +1,61 @@
+"""Add-on preferences: the defaults new tonal art maps are generated with."""
+
+from __future__ import annotations
+
+import bpy
+from bpy.props import IntProperty
+
+# Blender finds an add-on's preferences by the add-on's module name. This file sits directly in
+# the top-level package, so __package__ is exactly that: "tam_hatching" from a checkout,
+# "bl_ext.<repo>.tam_hatching" as an installed extension.
+ADDON_PACKAGE: str = __package__ or __name__.rpartition(".")[0]
+
+# Webb et al. generate TAMs at 256x256 for the finest level; the counts are this project's defaults.
+DEFAULT_TAM_RESOLUTION = 256
+DEFAULT_TONE_COUNT = 64
+DEFAULT_CANDIDATE_COUNT = 24
+
+
+class TAM_AddonPreferences(bpy.types.AddonPreferences):
+    bl_idname = ADDON_PACKAGE
+
+    tam_resolution: IntProperty(  # type: ignore[valid-type]
+        name="TAM Resolution",
+        description="Width and height in pixels of the finest image of a new tonal art map "
+        "(coarser mip levels halve it)",
+        default=DEFAULT_TAM_RESOLUTION,
+        min=16,
+        max=4096,
+        subtype="PIXEL",
+    )
+    tone_count: IntProperty(  # type: ignore[valid-type]
+        name="Tones",
+        description="Number of tone levels, light to dark, in a new tonal art map",
+        default=DEFAULT_TONE_COUNT,
+        min=2,
+        max=256,
+    )
+    candidate_count: IntProperty(  # type: ignore[valid-type]
+        name="Candidate Strokes",
+        description="Random strokes tried for each stroke added while generating a tonal art map; "
+        "more gives more even hatching and takes longer",
+        default=DEFAULT_CANDIDATE_COUNT,
+        min=1,
+        soft_max=100,
+        max=1000,
+    )
+
+    def draw(self, context: bpy.types.Context) -> None:
+        layout = self.layout
+        layout.use_property_split = True
+        col = layout.column(heading="New Tonal Art Maps")
+        col.prop(self, "tam_resolution")
+        col.prop(self, "tone_count")
+        col.prop(self, "candidate_count")
+
+
+def get_preferences(context: bpy.types.Context | None = None) -> TAM_AddonPreferences | None:
+    """This add-on's preferences, or None when it is not enabled (e.g. modules imported in a test)."""
+    context = context or bpy.context
+    addon = context.preferences.addons.get(ADDON_PACKAGE)
+    return addon.preferences if addon is not None else None

@@ -1,0 +1,115 @@
+"""Everything the add-on hands to Blender, in one place (after VRM-Addon-for-Blender's registration.py).
+
+Adding something is one line in one of the lists below:
+
+- CLASSES: bpy classes, registered in this order and unregistered in reverse. Put a PropertyGroup
+  before every class or property that points at it. Name classes with a `TAM_` prefix
+  (operators: bl_idname "tam_hatching.<name>"), which the install test looks for.
+- POINTER_PROPERTIES: (bpy type, PropertyGroup) pairs; each becomes `<type>.tam_hatching`,
+  e.g. `(bpy.types.Scene, TAM_SceneSettings)` gives `scene.tam_hatching`. One per type, so all
+  of the add-on's data on an ID lives under one name. The PropertyGroup must be in CLASSES.
+- HANDLERS: (name of a list in bpy.app.handlers, function) pairs. Decorate a function with
+  @bpy.app.handlers.persistent if it must survive loading a .blend file.
+- HOOKS: (setup, teardown) pairs of no-argument functions for anything else, such as menu entries
+  or adding the engine to built-in panels' COMPAT_ENGINES; set up last, torn down first.
+
+unregister() undoes whatever is in place, so it also cleans up after a register() that failed
+half way (register() calls it itself before re-raising).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+
+import bpy
+from bpy.props import PointerProperty
+
+from . import preferences
+
+logger = logging.getLogger(__name__)
+
+# The top-level package: "tam_hatching" or "bl_ext.<repo>.tam_hatching".
+ADDON_PACKAGE = preferences.ADDON_PACKAGE
+# The one attribute the add-on adds to each bpy type, e.g. bpy.types.Object.tam_hatching.
+PROPERTY_NAME = "tam_hatching"
+
+CLASSES: list[type] = [
+    preferences.TAM_AddonPreferences,
+]
+
+POINTER_PROPERTIES: list[tuple[type[bpy.types.bpy_struct], type[bpy.types.PropertyGroup]]] = []
+
+HANDLERS: list[tuple[str, Callable[..., None]]] = []
+
+HOOKS: list[tuple[Callable[[], None], Callable[[], None]]] = []
+
+# Teardowns of the hooks whose setup ran, so unregister() undoes only what happened.
+_hook_teardowns: list[Callable[[], None]] = []
+
+
+def register() -> None:
+    owners = [owner for owner, _group in POINTER_PROPERTIES]
+    if len(set(owners)) != len(owners):
+        raise ValueError(f"POINTER_PROPERTIES names a type twice: {owners}")
+    try:
+        for cls in CLASSES:
+            bpy.utils.register_class(cls)
+        for owner, group in POINTER_PROPERTIES:
+            setattr(owner, PROPERTY_NAME, PointerProperty(type=group))
+        for list_name, function in HANDLERS:
+            handlers = getattr(bpy.app.handlers, list_name)
+            if function not in handlers:
+                handlers.append(function)
+        for setup, teardown in HOOKS:
+            setup()
+            _hook_teardowns.append(teardown)
+    except Exception:
+        logger.exception("registering %s failed; undoing what was registered", ADDON_PACKAGE)
+        _undo()
+        raise
+
+
+def unregister() -> None:
+    errors = _undo()
+    if errors:
+        raise RuntimeError(f"unregistering {ADDON_PACKAGE} left errors: {errors}")
+
+
+def _undo() -> list[str]:
+    """Undo every registration step that is in place, in reverse; never stops half way."""
+    errors: list[str] = []
+
+    def attempt(what: str, action: Callable[[], object]) -> None:
+        try:
+            action()
+        except Exception as ex:
+            logger.exception("unregistering %s: %s failed", ADDON_PACKAGE, what)
+            errors.append(f"{what}: {ex}")
+
+    while _hook_teardowns:
+        teardown = _hook_teardowns.pop()
+        attempt(f"hook {teardown!r}", teardown)
+
+    listed = {id(function) for _list_name, function in HANDLERS}
+    for list_name in dir(bpy.app.handlers):
+        handlers = getattr(bpy.app.handlers, list_name)
+        if not isinstance(handlers, list):
+            continue
+        # Any function of this package goes too: after a reload the one in place is an older object.
+        for function in [f for f in handlers if id(f) in listed or _is_ours(f)]:
+            attempt(f"handler {list_name}", lambda f=function, h=handlers: h.remove(f))
+
+    for owner, _group in reversed(POINTER_PROPERTIES):
+        if PROPERTY_NAME in owner.bl_rna.properties.keys():
+            attempt(f"{owner.__name__}.{PROPERTY_NAME}", lambda o=owner: delattr(o, PROPERTY_NAME))
+
+    for cls in reversed(CLASSES):
+        if getattr(cls, "is_registered", False):
+            attempt(f"class {cls.__name__}", lambda c=cls: bpy.utils.unregister_class(c))
+    return errors
+
+
+def _is_ours(function: object) -> bool:
+    module = getattr(function, "__module__", None) or ""
+    return module == ADDON_PACKAGE or module.startswith(ADDON_PACKAGE + ".")
