@@ -2,7 +2,8 @@
 
 Coverage is supersampled 4x4 where it matters: pixels whose centre lies well inside or well outside the
 stroke (by more than a subsample can move) take their value directly, and only the boundary band is
-supersampled. The result equals full 4x4 supersampling at a fraction of the cost.
+supersampled. The result equals full 4x4 supersampling at a fraction of the cost (up to the opacity
+inside the stroke, taken at the pixel centre: exact where it changes linearly across the pixel).
 """
 
 from __future__ import annotations

@@ -47,7 +47,8 @@ class StyleParams:
             raise ValueError(f"unknown compositing {self.compositing!r} (ink or chalk)")
 
     def to_json(self) -> dict[str, Any]:
-        return asdict(self)
+        """Plain JSON types (tuples as lists), so a TAM's parameters survive its file unchanged."""
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(self).items()}
 
     @staticmethod
     def from_json(data: dict[str, Any]) -> StyleParams:
