@@ -25,7 +25,7 @@ from collections.abc import Callable
 import bpy
 from bpy.props import PointerProperty
 
-from . import preferences
+from . import engine, preferences, properties
 
 logger = logging.getLogger(__name__)
 
@@ -36,13 +36,21 @@ PROPERTY_NAME = "tam_hatching"
 
 CLASSES: list[type] = [
     preferences.TAM_AddonPreferences,
+    properties.TAM_ObjectSettings,
+    properties.TAM_SceneSettings,
+    engine.TAM_RenderEngine,
 ]
 
-POINTER_PROPERTIES: list[tuple[type[bpy.types.bpy_struct], type[bpy.types.PropertyGroup]]] = []
+POINTER_PROPERTIES: list[tuple[type[bpy.types.bpy_struct], type[bpy.types.PropertyGroup]]] = [
+    (bpy.types.Object, properties.TAM_ObjectSettings),
+    (bpy.types.Scene, properties.TAM_SceneSettings),
+]
 
 HANDLERS: list[tuple[str, Callable[..., None]]] = []
 
-HOOKS: list[tuple[Callable[[], None], Callable[[], None]]] = []
+HOOKS: list[tuple[Callable[[], None], Callable[[], None]]] = [
+    (engine.add_compat_panels, engine.remove_compat_panels),
+]
 
 # Teardowns of the hooks whose setup ran, so unregister() undoes only what happened.
 _hook_teardowns: list[Callable[[], None]] = []

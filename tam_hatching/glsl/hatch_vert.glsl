@@ -1,0 +1,43 @@
+/* Shared vertex stage of the three schemes. */
+void main()
+{
+  vec4 wp = obj.model * vec4(pos, 1.0);
+  v_wpos = wp.xyz;
+  v_wnor = normalize(mat3(obj.normal_matrix) * nor);
+  v_opos = pos;
+  v_onor = nor;
+  v_uv = uv;
+  v_muv = muv;
+  gl_Position = scene.view_proj * wp;
+
+  /* Gouraud tone: light at the vertex with the normal turned toward the viewer (open meshes). */
+  vec3 N = v_wnor;
+  if (dot(N, view_vector(wp.xyz)) < 0.0) {
+    N = -N;
+  }
+  v_light = light_split(N, wp.xyz);
+  v_vshadow = shadow_at(wp.xyz, N);
+
+#ifdef SCHEME_BLEND6
+  /* Praun 2001: blend weights of white + 6 tones from the VERTEX tone, interpolated across the triangle. */
+  float d = darkness_from_light(v_light, v_vshadow, modulation_at(muv));
+  float k[7] = float[7](0.0, obj.six_tones_a.x, obj.six_tones_a.y, obj.six_tones_a.z, obj.six_tones_a.w, obj.six_tones_b.x,
+                        obj.six_tones_b.y);
+  float w[7] = float[7](0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+  if (d >= k[6]) {
+    w[6] = 1.0;
+  }
+  else {
+    for (int i = 0; i < 6; i++) {
+      if (d < k[i + 1]) {
+        float f = (d - k[i]) / max(k[i + 1] - k[i], 1e-6);
+        w[i] = 1.0 - f;
+        w[i + 1] = f;
+        break;
+      }
+    }
+  }
+  v_w0 = vec4(w[0], w[1], w[2], w[3]);
+  v_w1 = vec4(w[4], w[5], w[6], 0.0);
+#endif
+}

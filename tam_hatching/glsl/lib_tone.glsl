@@ -1,0 +1,98 @@
+/* Scene lights -> tone.  Mirrors scene_tone.py (the numpy reference); keep the two in step. */
+
+float g_dark; /* darkness of the current fragment, set by main() before the scheme samples */
+
+vec3 view_vector(vec3 P)
+{
+  /* Unit vector from the surface toward the eye. */
+  if (scene.camera_pos.w > 0.5) {
+    return normalize(scene.camera_pos.xyz - P);
+  }
+  return -scene.camera_dir.xyz;
+}
+
+/* Irradiance (in units of "full light") from all lights but the key light (x) and from the key light (y),
+ * so that the shadow map can scale the key light alone. */
+vec2 light_split(vec3 N, vec3 P)
+{
+  vec2 acc = vec2(0.0);
+  int n = int(scene.info.x + 0.5);
+  for (int i = 0; i < MAX_LIGHTS; i++) {
+    if (i >= n) {
+      break;
+    }
+    vec4 lp = scene.light_pos[i];
+    vec4 ld = scene.light_dir[i];
+    vec4 ls = scene.light_spot[i];
+    int type = int(lp.w + 0.5);
+    vec3 L;
+    float E = ld.w;
+    if (type == 0) {
+      L = -ld.xyz;
+    }
+    else {
+      vec3 d = lp.xyz - P;
+      float r2 = max(dot(d, d), 1e-8);
+      L = d * inversesqrt(r2);
+      E /= r2;
+      float c = dot(-L, ld.xyz);
+      if (type == 2) {
+        E *= smoothstep(0.0, 1.0, (c - ls.x) * ls.y);
+      }
+      else if (type == 3) {
+        E *= max(c, 0.0);
+      }
+    }
+    float e = clamp(dot(N, L), 0.0, 1.0) * E;
+    if (ls.z > 0.5) {
+      acc.y += e;
+    }
+    else {
+      acc.x += e;
+    }
+  }
+  return acc;
+}
+
+/* obj.tone_params: x gamma, y contrast, z offset, w ambient.  Identity: (1, 1, 0, 0). */
+float darkness_from_light(vec2 light, float shadow, float mod_factor)
+{
+  float I = clamp(obj.tone_params.w + light.x + light.y * shadow, 0.0, 1.0) * mod_factor;
+  float d = 1.0 - pow(I, obj.tone_params.x);
+  d = (d - 0.5) * obj.tone_params.y + 0.5 + obj.tone_params.z;
+  return clamp(d, 0.0, 1.0);
+}
+
+/* 1 = lit, 0 = in the key light's shadow.  3x3 PCF over a depth map stored as colour. */
+float shadow_at(vec3 P, vec3 N)
+{
+  if (scene.shadow_params.x < 0.5) {
+    return 1.0;
+  }
+  /* Normal offset against acne on surfaces grazing the light. */
+  vec4 s = scene.shadow_matrix * vec4(P + N * scene.shadow_extra.x, 1.0);
+  vec3 c = s.xyz / s.w;
+  if (any(lessThan(c, vec3(0.0))) || any(greaterThan(c, vec3(1.0)))) {
+    return 1.0;
+  }
+  float texel = scene.shadow_params.z;
+  float lit = 0.0;
+  for (int y = -1; y <= 1; y++) {
+    for (int x = -1; x <= 1; x++) {
+      float z = textureLod(shadow_map, c.xy + vec2(x, y) * texel, 0.0).r;
+      lit += (c.z - scene.shadow_params.y <= z) ? 1.0 : 0.0;
+    }
+  }
+  lit /= 9.0;
+  return mix(1.0, lit, scene.shadow_params.w);
+}
+
+float modulation_at(vec2 muv)
+{
+  if (obj.modulation.x <= 0.0) {
+    return 1.0;
+  }
+  vec3 c = textureLod(modulation_image, muv, 0.0).rgb;
+  float lum = dot(c, vec3(0.2126, 0.7152, 0.0722));
+  return mix(1.0, lum, obj.modulation.x);
+}
