@@ -16,7 +16,7 @@ FRAMES = 48
 
 
 def globe_map(width: int = 512, height: int = 256, seed: int = 7) -> np.ndarray:
-    """An equirectangular 'earth' of fractal-noise continents: (H, W) lightness, 1 = sea, ~0.45 = land."""
+    """An equirectangular 'earth' of fractal-noise continents: (H, W) lightness, 1 = sea, 0.6 = land."""
     rng = np.random.default_rng(seed)
     lon = np.linspace(0, 2 * np.pi, width, endpoint=False)
     lat = np.linspace(-np.pi / 2, np.pi / 2, height)
@@ -31,7 +31,7 @@ def globe_map(width: int = 512, height: int = 256, seed: int = 7) -> np.ndarray:
             d /= np.linalg.norm(d)
             field += np.sin(f * (d[0] * x + d[1] * y + d[2] * z) + rng.uniform(0, 2 * np.pi)) / 2**octave
     land = field > np.quantile(field, 0.62)
-    light = np.where(land, 0.35, 1.0)
+    light = np.where(land, 0.6, 1.0)
     light[np.abs(lat) > math.radians(72)] = 0.8  # ice caps, lighter than land
     return light
 
