@@ -27,6 +27,7 @@ MAX_CANDIDATES = 1000
 # cannot reach a darker tone there (solid black from hatching takes ever more, ever more wasted strokes).
 _STALL_EFFICIENCY = 0.02
 _STALL_WINDOW = 48
+_NEAR = 2.0  # texels beyond a stroke's edge that scoring looks at
 
 Progress = Callable[[float], bool | None]
 
@@ -45,8 +46,11 @@ def _score(cand: Candidates, canvases: Sequence[Canvas], active: Sequence[int]) 
     n, m, _ = pts.shape
     if m == 1:
         centre = pts
-        across = np.array([[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
-        offsets = across[None, None, :, :] * 0.3 * cand.widths[:, :, None, None]
+        ring = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+        w = cand.widths[:, :, None, None]
+        offsets = np.concatenate(
+            [np.zeros_like(w) * ring[None, None, :1], 0.3 * w * ring, (0.5 * w + _NEAR) * ring], axis=2
+        )
     else:
         seg_len = np.linalg.norm(np.diff(pts, axis=1), axis=-1).sum(axis=1).max()
         k = int(np.clip(np.ceil(seg_len * canvases[active[0]].size / 1.5), 4, 96))
@@ -59,8 +63,11 @@ def _score(cand: Candidates, canvases: Sequence[Canvas], active: Sequence[int]) 
         tangent /= np.maximum(np.linalg.norm(tangent, axis=-1, keepdims=True), 1e-12)
         normal = np.stack([-tangent[..., 1], tangent[..., 0]], axis=-1)
         w = cand.widths[:, i] + f[..., 0] * (cand.widths[:, i + 1] - cand.widths[:, i])
-        side = np.array([-0.3, 0.0, 0.3])
-        offsets = normal[:, :, None, :] * (side[None, None, :, None] * w[:, :, None, None])
+        # Across the stroke: its own footprint, then a little beyond each edge, so that of two strokes
+        # on paper the one farther from its neighbours wins and spacing comes out even.
+        side = np.array([-0.3, 0.0, 0.3])[None, None, :] * w[:, :, None]
+        edge = (0.5 * w + _NEAR)[:, :, None] * np.array([-1.0, 1.0])[None, None, :]
+        offsets = normal[:, :, None, :] * np.concatenate([side, edge], axis=2)[..., None]
     total = np.zeros(n)
     for lev in active:
         c = canvases[lev]
