@@ -70,11 +70,30 @@ def resolve_tam(obj: Any, scene: Any) -> Tam:
 # --- colour -------------------------------------------------------------------------------------------------
 
 
-def display_to_linear(rgba: np.ndarray) -> np.ndarray:
-    """sRGB-decode RGB (alpha kept): the inverse of the 'Standard' view transform."""
+def _srgb_decode(c: np.ndarray) -> np.ndarray:
+    c = np.clip(c, 0.0, 1.0).astype(np.float32, copy=False)
+    out = np.power((c + np.float32(0.055)) * np.float32(1.0 / 1.055), np.float32(2.4))
+    np.copyto(out, c * np.float32(1.0 / 12.92), where=c <= np.float32(0.04045))
+    return out
+
+
+@lru_cache(maxsize=1)
+def _half_lut() -> np.ndarray:
+    """sRGB decode of every float16 bit pattern (offscreen values are halfs: a table lookup is exact)."""
+    halfs = np.arange(65536, dtype=np.uint32).astype(np.uint16).view(np.float16).astype(np.float32)
+    return _srgb_decode(np.nan_to_num(halfs, nan=0.0, posinf=1.0, neginf=0.0))
+
+
+def display_to_linear(rgba: np.ndarray, halfs: bool = False) -> np.ndarray:
+    """sRGB-decode RGB (alpha kept): the inverse of the 'Standard' view transform.
+
+    ``halfs``: the values are exactly float16 (read from the RGBA16F offscreen): use a lookup table.
+    """
     out = np.array(rgba, dtype=np.float32, copy=True)
-    c = np.clip(out[..., :3], 0.0, 1.0)
-    out[..., :3] = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    if halfs:
+        out[..., :3] = _half_lut()[out[..., :3].astype(np.float16).view(np.uint16)]
+    else:
+        out[..., :3] = _srgb_decode(out[..., :3])
     return out
 
 
@@ -146,7 +165,7 @@ def mesh_key(obj: Any, settings: Any) -> tuple:
 def collect_items(depsgraph: Any, cache: dict | None = None) -> list[DrawItem]:
     """Every surface instance of the evaluated depsgraph.  ``cache`` maps mesh keys to arrays (per frame)."""
     cache = {} if cache is None else cache
-    scene = depsgraph.scene
+    scene = depsgraph.scene_eval
     items = []
     for inst in depsgraph.object_instances:
         obj = inst.object
@@ -281,7 +300,7 @@ def shadow_setup(
 
 
 def scene_lights(depsgraph: Any, view: View) -> list[scene_tone.SceneLight]:
-    lights = scene_tone.lights_from_depsgraph(depsgraph, depsgraph.scene.tam_hatching.light_scale)
+    lights = scene_tone.lights_from_depsgraph(depsgraph, depsgraph.scene_eval.tam_hatching.light_scale)
     if not lights:
         lights = [scene_tone.headlight(view.direction)]
     return lights
@@ -375,7 +394,7 @@ def scene_ubo(depsgraph: Any, view: View, items: list[DrawItem], drawer: Drawer)
     """(uniform buffer, shadow map offscreen or None, lights) for a frame; draws the shadow map."""
     import gpu
 
-    s = depsgraph.scene.tam_hatching
+    s = depsgraph.scene_eval.tam_hatching
     lights = scene_lights(depsgraph, view)
     bounds = world_bounds(items)
     shadow = None
@@ -419,7 +438,7 @@ def render_image(
     import gpu
 
     scene = depsgraph.scene
-    s = scene.tam_hatching
+    s = depsgraph.scene_eval.tam_hatching
     if width is None or height is None:
         width, height = output_size(scene)
     camera = camera or scene.camera
@@ -470,7 +489,7 @@ class TAM_RenderEngine(bpy.types.RenderEngine):
         except NoCameraError as e:
             self.report({"ERROR"}, str(e))
             raise
-        rgba = display_to_linear(px)
+        rgba = display_to_linear(px, halfs=int(depsgraph.scene_eval.tam_hatching.supersample) == 1)
         r = scene.render
         x0, y0, x1, y1 = 0, 0, width, height
         if r.use_border:
@@ -478,7 +497,8 @@ class TAM_RenderEngine(bpy.types.RenderEngine):
             y0, y1 = int(r.border_min_y * height), int(math.ceil(r.border_max_y * height))
             x1, y1 = max(x1, x0 + 1), max(y1, y0 + 1)
         result = self.begin_result(x0, y0, x1 - x0, y1 - y0)
-        result.layers[0].passes["Combined"].rect = np.ascontiguousarray(rgba[y0:y1, x0:x1]).reshape(-1, 4)
+        # foreach_set copies in one go (assigning `rect` walks a Python sequence: 40x slower).
+        result.layers[0].passes["Combined"].rect.foreach_set(np.ascontiguousarray(rgba[y0:y1, x0:x1]).ravel())
         self.end_result(result)
 
     # Viewport (Rendered shading) lives in viewport.py.
