@@ -1,15 +1,13 @@
 """Settings of the TAM Hatching engine: per object (``obj.tam_hatching``), per scene (``scene.tam_hatching``),
 and the carrier that keeps TAM data inside the .blend.
 
-TAM carrier (temporary, until TAMs become first-class assets): a Text data-block named ``.tam:<name>``
-with fake user, its ``tam_bytes`` ID property holding ``tamfile.to_bytes(tam)`` (bytes ID properties are
-saved in the .blend as they are).  The Text body is a one-line human note.  All lookups go through
-``get_tam_for_object``; ``store_tam`` writes one.
+TAM carrier: a shader node group with fake user whose ``tam_hatching_tam`` ID property holds
+``tamfile.to_bytes(tam)``; it can be an asset (see tam_assets.py, which this module delegates to).  All
+lookups go through ``get_tam_for_object``; ``store_tam`` writes one.
 """
 
 from __future__ import annotations
 
-import hashlib
 import math
 from typing import Any
 
@@ -24,11 +22,9 @@ from bpy.props import (
     StringProperty,
 )
 
-from .core import tamfile
-from .core.tam import Tam
+# The carrier's functions, re-exported: callers keep importing them from here.
+from .tam_assets import TAM_KEY, get_tam_for_object, poll_tam, store_tam, tam_from_block  # noqa: F401
 
-TAM_PREFIX = ".tam:"
-TAM_KEY = "tam_bytes"
 STYLES = ("hatch", "crosshatch", "stipple", "arcs", "chalk")
 
 SCHEME_ITEMS = [
@@ -38,60 +34,15 @@ SCHEME_ITEMS = [
 ]
 
 
-# --- TAM carrier ----------------------------------------------------------------------------------------
+# --- TAM carrier: tam_assets.py (a shader node group holding the .tam bytes; it can be an asset) ---------
 
-_DECODED: dict[str, Tam] = {}
-
-
-def store_tam(tam: Tam, name: str) -> Any:
-    """Write a TAM into the .blend as the Text data-block ``.tam:<name>`` (replacing its data); return it."""
-    full = TAM_PREFIX + name
-    text = bpy.data.texts.get(full) or bpy.data.texts.new(full)
-    text.from_string(
-        f"TAM '{name}': style {tam.style}, {len(tam.tones)} tones, sizes {list(tam.sizes)} "
-        f"(data in the '{TAM_KEY}' property)\n"
-    )
-    text[TAM_KEY] = tamfile.to_bytes(tam)
-    text.use_fake_user = True
-    return text
-
-
-def tam_from_text(text: Any) -> Tam | None:
-    """Decode the TAM a carrier Text holds (cached per process by content hash)."""
-    if text is None:
-        return None
-    data = text.get(TAM_KEY)
-    if not isinstance(data, bytes | bytearray):
-        return None
-    key = hashlib.blake2b(bytes(data), digest_size=16).hexdigest()
-    tam = _DECODED.get(key)
-    if tam is None:
-        tam = tamfile.from_bytes(bytes(data), source=text.name)
-        if len(_DECODED) > 32:
-            _DECODED.clear()
-        _DECODED[key] = tam
-    return tam
-
-
-def get_tam_for_object(obj: Any) -> Tam | None:
-    """The TAM an object is drawn with, or None (then the scene's default style applies)."""
-    settings = getattr(obj, "tam_hatching", None)
-    if settings is None:
-        return None
-    text = settings.tam
-    if text is None and settings.tam_name:
-        text = bpy.data.texts.get(TAM_PREFIX + settings.tam_name)
-    return tam_from_text(text)
+tam_from_text = tam_from_block  # the temporary carrier's name, for old callers
 
 
 def _tag(self: Any, _context: Any) -> None:
     """Sync the evaluated copy: Blender does not re-evaluate an ID when a Python-defined property changes,
     and the engine reads settings from the evaluated depsgraph (so that animated settings work)."""
     self.id_data.update_tag()
-
-
-def _poll_tam_text(_self: Any, text: Any) -> bool:
-    return text.name.startswith(TAM_PREFIX)
 
 
 # --- settings -----------------------------------------------------------------------------------------
@@ -111,12 +62,14 @@ class TAM_ObjectSettings(bpy.types.PropertyGroup):
     tam: PointerProperty(
         update=_tag,
         name="TAM",
-        type=bpy.types.Text,
-        poll=_poll_tam_text,
-        description="Text data-block carrying the TAM (.tam:<name>); empty: scene default",
+        type=bpy.types.NodeTree,
+        poll=poll_tam,
+        override={"LIBRARY_OVERRIDABLE"},
+        description="Tonal art map the object is drawn with (a TAM node group, e.g. from the Asset Browser); "
+        "empty: the scene's built-in style",
     )
     tam_name: StringProperty(
-        update=_tag, name="TAM Name", description="Fallback: name of a .tam:<name> Text data-block"
+        update=_tag, name="TAM Name", description="Fallback: name of a TAM node group"
     )
     uv_map: StringProperty(
         update=_tag, name="UV Map", description="UV map of the strokes; empty: the active render map"

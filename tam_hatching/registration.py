@@ -25,7 +25,7 @@ from collections.abc import Callable
 import bpy
 from bpy.props import PointerProperty
 
-from . import engine, preferences, properties
+from . import engine, grease_pencil, operators, preferences, properties, ui
 
 logger = logging.getLogger(__name__)
 
@@ -39,17 +39,24 @@ CLASSES: list[type] = [
     properties.TAM_ObjectSettings,
     properties.TAM_SceneSettings,
     engine.TAM_RenderEngine,
+    *operators.CLASSES,
+    *ui.CLASSES,
 ]
 
 POINTER_PROPERTIES: list[tuple[type[bpy.types.bpy_struct], type[bpy.types.PropertyGroup]]] = [
     (bpy.types.Object, properties.TAM_ObjectSettings),
     (bpy.types.Scene, properties.TAM_SceneSettings),
+    (bpy.types.WindowManager, ui.TAM_WindowSettings),
 ]
 
-HANDLERS: list[tuple[str, Callable[..., None]]] = []
+HANDLERS: list[tuple[str, Callable[..., None]]] = [
+    ("depsgraph_update_post", grease_pencil.on_depsgraph_update),
+    ("load_post", grease_pencil.on_load_post),
+]
 
 HOOKS: list[tuple[Callable[[], None], Callable[[], None]]] = [
     (engine.add_compat_panels, engine.remove_compat_panels),
+    (ui.add_menus, ui.remove_menus),
 ]
 
 # Teardowns of the hooks whose setup ran, so unregister() undoes only what happened.

@@ -1,0 +1,671 @@
+"""Grease Pencil (v3) drawing canvases for TAMs, and their strokes read back as core Strokes.
+
+A canvas is a Grease Pencil object whose tile is the square [0, 1] x [0, 1] of its local X-Z plane, the
+plane Grease Pencil draws on in front view: local (x, y, z) is tile (u, v) = (x, z), v up, y ignored.
+It has a locked guide layer with the tile's frame and a grid of its neighbours, and a second object
+that shares its data and repeats every other layer 3 x 3 around the tile, faintly (two Array modifiers
+and an Opacity modifier), so the artist sees the seams as they draw.
+
+Reading strokes (``read_drawing``): layers bottom to top, strokes in their order in the drawing (Grease
+Pencil keeps drawing order), the guide layer and hidden layers skipped. A point's radius (pressure is
+already in it) gives the width in texels at the finest level: 2 * radius * resolution, with the tile one
+unit wide; so the finest level looks like the drawing whatever the resolution. Opacity is the point's
+opacity times the material's alpha and the layer's opacity; the ink colour is the stroke material's
+colour mixed with the vertex colour, turned from scene-linear into display values (TAM images are display
+values). Points outside the tile wrap around it (strokes are moved by whole tiles to start inside).
+
+The live tone readout (``readout``) measures the drawing's darkness at the finest resolution with the
+same rasterizer a bake uses, incrementally: new strokes at the end of the drawing cost only themselves,
+anything else restarts the measurement in small time slices on a timer, so the interface never stalls.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import bpy
+import numpy as np
+
+from .core.raster import Canvas, coverage
+from .core.replay import MAX_REPLAY_STROKES, replay
+from .core.strokes import Stroke
+from .core.tam import Tam, check_tones, tone_tolerance
+
+CANVAS_KEY = "tam_hatching_canvas"  # ID property on the canvas's Grease Pencil data
+GUIDE_OBJECT_KEY = "tam_hatching_guide"  # ID property on the canvas object: its repeat guide
+GUIDE_LAYER = "TAM Tile"
+DRAW_LAYER = "Strokes"
+INK_MATERIAL = "TAM Ink"
+FRAME_MATERIAL = "TAM Tile Frame"
+GRID_MATERIAL = "TAM Tile Grid"
+# Float32 positions lose sub-texel precision beyond this many tiles from the origin.
+MAX_COORDINATE = 4096.0
+# A stroke longer than this many tiles across would wrap over itself many times: surely a mistake.
+MAX_EXTENT = 4.0
+DEFAULT_RADIUS = 0.01  # Grease Pencil's radius where a drawing has no radius attribute
+
+
+class BakeError(Exception):
+    """A drawing that cannot be baked; the message says why, for the artist."""
+
+
+# --- Grease Pencil data ------------------------------------------------------------------------------------
+
+
+def grease_pencils() -> Any:
+    """Grease Pencil v3 data: `bpy.data.grease_pencils_v3` in 4.3-4.5, `grease_pencils` in 5.0."""
+    return bpy.data.grease_pencils_v3 if hasattr(bpy.data, "grease_pencils_v3") else bpy.data.grease_pencils
+
+
+def is_grease_pencil(obj: Any) -> bool:
+    return obj is not None and obj.type == "GREASEPENCIL" and hasattr(obj.data, "layers")
+
+
+def is_canvas(obj: Any) -> bool:
+    return is_grease_pencil(obj) and CANVAS_KEY in obj.data
+
+
+def _gp_material(name: str, rgba: Sequence[float]) -> Any:
+    mat = bpy.data.materials.get(name)
+    if mat is None or not mat.is_grease_pencil:
+        mat = bpy.data.materials.new(name)
+        bpy.data.materials.create_gpencil_data(mat)
+        mat.grease_pencil.color = rgba
+        mat.grease_pencil.show_fill = False
+    return mat
+
+
+def _add_polyline(drawing: Any, pts: Sequence[tuple[float, float]], radius: float, material: int,
+                  cyclic: bool = False) -> None:
+    drawing.add_strokes([len(pts)])
+    stroke = drawing.strokes[len(drawing.strokes) - 1]
+    for point, (x, z) in zip(stroke.points, pts, strict=True):
+        point.position = (x, 0.0, z)
+        point.radius = radius
+        point.opacity = 1.0
+    stroke.material_index = material
+    stroke.cyclic = cyclic
+
+
+def _tile_guides(drawing: Any, frame_mat: int, grid_mat: int) -> None:
+    """The tile's frame, strong, and the grid of its eight neighbours, faint."""
+    _add_polyline(drawing, [(0, 0), (1, 0), (1, 1), (0, 1)], 0.004, frame_mat, cyclic=True)
+    for c in (-1.0, 0.0, 1.0, 2.0):
+        if c in (0.0, 1.0):  # the frame's own sides, continued into the neighbours
+            for a, b in ((-1.0, 0.0), (1.0, 2.0)):
+                _add_polyline(drawing, [(c, a), (c, b)], 0.002, grid_mat)
+                _add_polyline(drawing, [(a, c), (b, c)], 0.002, grid_mat)
+        else:
+            _add_polyline(drawing, [(c, -1.0), (c, 2.0)], 0.002, grid_mat)
+            _add_polyline(drawing, [(-1.0, c), (2.0, c)], 0.002, grid_mat)
+
+
+def _repeat_guide(canvas: Any, collection: Any) -> Any:
+    """An unselectable object sharing the canvas's data, drawing the strokes 3 x 3 around the tile."""
+    guide = bpy.data.objects.new(canvas.name + " Repeat", canvas.data)
+    collection.objects.link(guide)
+    guide.parent = canvas
+    guide.location = (-1.0, 0.002, -1.0)  # +y: behind the canvas in front view
+    guide.hide_select = True
+    guide.hide_render = True
+    for axis, name in ((0, "Repeat U"), (2, "Repeat V")):
+        mod = guide.modifiers.new(name, "GREASE_PENCIL_ARRAY")
+        mod.count = 3
+        mod.use_relative_offset = False
+        mod.use_constant_offset = True
+        offset = [0.0, 0.0, 0.0]
+        offset[axis] = 1.0
+        mod.constant_offset = offset
+        mod.tree_node_filter = GUIDE_LAYER
+        mod.invert_layer_filter = True
+    fade = guide.modifiers.new("Faint", "GREASE_PENCIL_OPACITY")
+    fade.color_factor = 0.3
+    fade.tree_node_filter = GUIDE_LAYER
+    fade.invert_layer_filter = True
+    return guide
+
+
+def create_canvas(context: Any, name: str = "TAM Canvas", repeat_guide: bool = True) -> Any:
+    """A new canvas object in the active collection, made active and selected."""
+    gp = grease_pencils().new(name)
+    gp[CANVAS_KEY] = {"version": 1, "guide_layer": GUIDE_LAYER}
+    for mat in (_gp_material(INK_MATERIAL, (0.0, 0.0, 0.0, 1.0)),
+                _gp_material(FRAME_MATERIAL, (0.05, 0.35, 0.9, 1.0)),
+                _gp_material(GRID_MATERIAL, (0.05, 0.35, 0.9, 0.35))):
+        gp.materials.append(mat)
+    guide_layer = gp.layers.new(GUIDE_LAYER)
+    _tile_guides(guide_layer.frames.new(context.scene.frame_current).drawing, 1, 2)
+    guide_layer.lock = True
+    draw_layer = gp.layers.new(DRAW_LAYER)
+    draw_layer.frames.new(context.scene.frame_current)
+    gp.layers.active = draw_layer
+
+    collection = context.collection or context.scene.collection
+    obj = bpy.data.objects.new(name, gp)
+    collection.objects.link(obj)
+    obj.active_material_index = 0  # draw with the ink, not the guide colours
+    if repeat_guide:
+        obj[GUIDE_OBJECT_KEY] = _repeat_guide(obj, collection)
+    for other in context.view_layer.objects:
+        other.select_set(False)
+    obj.select_set(True)
+    context.view_layer.objects.active = obj
+    return obj
+
+
+def set_front_drawing_plane(context: Any) -> None:
+    """Grease Pencil draws on the X-Z plane through the object origin: the tile's plane."""
+    ts = context.scene.tool_settings
+    if hasattr(ts, "gpencil_stroke_placement_view3d"):
+        ts.gpencil_stroke_placement_view3d = "ORIGIN"
+    sculpt = getattr(ts, "gpencil_sculpt", None)
+    if sculpt is not None and hasattr(sculpt, "lock_axis"):
+        sculpt.lock_axis = "AXIS_Y"
+
+
+def guide_layer_name(gp: Any) -> str | None:
+    meta = gp.get(CANVAS_KEY)
+    return str(meta.get("guide_layer", GUIDE_LAYER)) if meta is not None else None
+
+
+# --- reading strokes -----------------------------------------------------------------------------------
+
+
+@dataclass
+class Drawing:
+    """A drawing's strokes as flat arrays, in drawing order."""
+
+    offsets: np.ndarray  # (n + 1,) int64
+    uv: np.ndarray  # (P, 2) float64, tile units (not yet wrapped)
+    radius: np.ndarray  # (P,) float64, object units
+    opacity: np.ndarray  # (P,) float64
+    colors: np.ndarray  # (n, 3) float64 display values
+    visible: np.ndarray  # (n,) bool: the stroke's material draws strokes
+    layers: list[str] = field(default_factory=list)
+
+    @property
+    def count(self) -> int:
+        return len(self.offsets) - 1
+
+    def fingerprint(self) -> str:
+        h = hashlib.blake2b(digest_size=16)
+        for arr in (self.offsets, self.uv, self.radius, self.opacity, self.colors, self.visible):
+            h.update(np.ascontiguousarray(arr).tobytes())
+        return h.hexdigest()
+
+
+def _read_attr(drawing: Any, name: str, size: int, comps: int, default: float) -> np.ndarray:
+    attr = drawing.attributes.get(name)
+    if attr is None or len(attr.data) != size:
+        return np.full((size, comps) if comps > 1 else size, default, np.float32)
+    prop = {"FLOAT": "value", "INT": "value", "FLOAT_VECTOR": "vector", "FLOAT_COLOR": "color"}.get(
+        attr.data_type
+    )
+    if prop is None:
+        return np.full((size, comps) if comps > 1 else size, default, np.float32)
+    dtype = np.int32 if attr.data_type == "INT" else np.float32
+    arr = np.empty(size * comps, dtype)
+    attr.data.foreach_get(prop, arr)
+    return arr.reshape(size, comps) if comps > 1 else arr
+
+
+def _linear_to_display(c: np.ndarray) -> np.ndarray:
+    c = np.clip(c, 0.0, 1.0)
+    return np.where(c <= 0.0031308, c * 12.92, 1.055 * np.power(c, 1.0 / 2.4) - 0.055)
+
+
+def _frame_at(layer: Any, frame_number: int) -> Any:
+    frame = layer.get_frame_at(frame_number)
+    if frame is None and len(layer.frames):
+        frame = min(layer.frames, key=lambda f: f.frame_number)  # before the first key: use the first
+    return frame
+
+
+def read_drawing(obj: Any, frame_number: int | None = None) -> Drawing:
+    """The strokes of a Grease Pencil object at a frame (the scene's current one by default)."""
+    gp = obj.data
+    if frame_number is None:
+        frame_number = bpy.context.scene.frame_current
+    guide = guide_layer_name(gp)
+    slots = [slot.material for slot in obj.material_slots] or list(gp.materials)
+    gp_mats = [m.grease_pencil if m is not None and m.is_grease_pencil else None for m in slots]
+    mat_rgba = np.array([tuple(m.color) if m else (0, 0, 0, 1) for m in gp_mats] or [(0, 0, 0, 1)], float)
+    mat_visible = np.array([bool(m.show_stroke and not m.hide) if m else True for m in gp_mats] or [True])
+    names = ("counts", "uv", "radius", "opacity", "colors", "vis")
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in names}
+    layers = []
+    for layer in gp.layers:
+        if layer.name == guide or layer.hide:
+            continue
+        frame = _frame_at(layer, frame_number)
+        if frame is None or frame.drawing is None:
+            continue
+        d = frame.drawing
+        n = len(d.strokes)
+        if n == 0:
+            continue
+        layers.append(layer.name)
+        offsets = np.empty(n + 1, np.int32)
+        d.curve_offsets.foreach_get("value", offsets)
+        p = int(offsets[-1])
+        pos = _read_attr(d, "position", p, 3, 0.0).astype(np.float64)
+        m = np.array(layer.matrix_local, np.float64)
+        if not np.allclose(m, np.eye(4)):
+            pos = pos @ m[:3, :3].T + m[:3, 3]
+        scale = math.sqrt(abs(np.linalg.det(m[np.ix_([0, 2], [0, 2])]))) or 1.0
+        radius = _read_attr(d, "radius", p, 1, DEFAULT_RADIUS).astype(np.float64) * scale
+        opacity = _read_attr(d, "opacity", p, 1, 1.0).astype(np.float64) * layer.opacity
+        mat_index = np.clip(_read_attr(d, "material_index", n, 1, 0).astype(np.int64), 0, len(mat_rgba) - 1)
+        counts = np.diff(offsets).astype(np.int64)
+        rgba = mat_rgba[mat_index]
+        vertex = _read_attr(d, "vertex_color", p, 4, 0.0).astype(np.float64)
+        if np.any(vertex[:, 3] > 0):
+            # Grease Pencil mixes the vertex colour over the material's by the vertex colour's alpha.
+            per_point = np.repeat(rgba[:, :3], counts, axis=0)
+            mixed = per_point + vertex[:, 3:4] * (vertex[:, :3] - per_point)
+            starts = offsets[:-1][counts > 0]
+            rgb = rgba[:, :3].copy()
+            rgb[counts > 0] = np.add.reduceat(mixed, starts, axis=0) / counts[counts > 0, None]
+        else:
+            rgb = rgba[:, :3]
+        opacity = opacity * np.repeat(rgba[:, 3], counts)
+        parts["counts"].append(counts)
+        parts["uv"].append(pos[:, [0, 2]])
+        parts["radius"].append(radius)
+        parts["opacity"].append(opacity)
+        parts["colors"].append(_linear_to_display(rgb))
+        parts["vis"].append(mat_visible[mat_index])
+    if not layers:
+        empty = np.zeros(0)
+        return Drawing(np.zeros(1, np.int64), np.zeros((0, 2)), empty, empty, np.zeros((0, 3)),
+                       np.zeros(0, bool), [])
+    counts = np.concatenate(parts["counts"])
+    return Drawing(
+        offsets=np.concatenate([[0], np.cumsum(counts)]).astype(np.int64),
+        uv=np.concatenate(parts["uv"]),
+        radius=np.concatenate(parts["radius"]),
+        opacity=np.concatenate(parts["opacity"]),
+        colors=np.concatenate(parts["colors"]),
+        visible=np.concatenate(parts["vis"]),
+        layers=layers,
+    )
+
+
+def stroke_snapshot(obj: Any) -> dict[str, list]:
+    """Every attribute of every drawing of a Grease Pencil object, as lists (to check nothing changed)."""
+    out: dict[str, list] = {}
+    for layer in obj.data.layers:
+        for frame in layer.frames:
+            d = frame.drawing
+            if d is None:
+                continue
+            key = f"{layer.name}@{frame.frame_number}"
+            for attr in d.attributes:
+                size = len(attr.data)
+                comps = {"FLOAT_VECTOR": 3, "FLOAT_COLOR": 4, "FLOAT2": 2}.get(attr.data_type, 1)
+                prop = {"FLOAT_VECTOR": "vector", "FLOAT_COLOR": "color", "FLOAT2": "vector"}.get(
+                    attr.data_type, "value")
+                dtype = np.float64 if attr.data_type.startswith("FLOAT") else np.int64
+                arr = np.empty(size * comps, dtype)
+                try:
+                    attr.data.foreach_get(prop, arr)
+                except (TypeError, AttributeError):
+                    continue
+                out[f"{key}/{attr.name}"] = arr.tolist()
+            offsets = np.empty(len(d.strokes) + 1, np.int64)
+            d.curve_offsets.foreach_get("value", offsets)
+            out[f"{key}/offsets"] = offsets.tolist()
+    return out
+
+
+# --- strokes for a bake --------------------------------------------------------------------------------
+
+
+@dataclass
+class Prepared:
+    strokes: list[Stroke]
+    total: int  # strokes in the drawing
+    no_ink: int = 0  # zero radius, zero opacity or invisible material: skipped
+    wrapped: int = 0  # reached outside the tile and wrap around
+    invalid: list[tuple[int, str]] = field(default_factory=list)  # skipped (skip_invalid) as broken
+    is_color: bool = False
+
+    def notes(self) -> list[str]:
+        notes = []
+        if self.no_ink:
+            notes.append(f"{self.no_ink} stroke(s) leave no ink (zero radius or opacity, or a hidden "
+                         "material) and were left out")
+        if self.invalid:
+            notes.append(f"{len(self.invalid)} broken stroke(s) were skipped, e.g. stroke "
+                         f"{self.invalid[0][0]}: {self.invalid[0][1]}")
+        return notes
+
+    def info(self) -> list[str]:
+        return [f"{self.wrapped} stroke(s) start outside the tile: they wrap into it"] if self.wrapped else []
+
+
+def _segment_reduce(ufunc: Any, values: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    return ufunc.reduceat(values, offsets[:-1], axis=0)
+
+
+def prepare_strokes(
+    drawing: Drawing,
+    resolution: int,
+    skip_invalid: bool = False,
+    max_strokes: int = MAX_REPLAY_STROKES,
+) -> Prepared:
+    """Core strokes from a drawing, in order; raises BakeError, naming the problem, when it cannot bake."""
+    n = drawing.count
+    if n == 0:
+        raise BakeError("The drawing is empty: draw some strokes on the canvas first")
+    if n > max_strokes:
+        raise BakeError(
+            f"The drawing has {n:,} strokes; a bake takes at most {max_strokes:,} (each tone is the shortest "
+            "prefix of the stroke sequence, replayed stroke by stroke). Simplify the drawing or split it"
+        )
+    counts = np.diff(drawing.offsets)
+    nonempty = counts > 0
+    offs = drawing.offsets
+    finite_pt = (np.isfinite(drawing.uv).all(axis=1) & np.isfinite(drawing.radius)
+                 & np.isfinite(drawing.opacity))
+    problems: list[tuple[int, str]] = []
+    ok = nonempty.copy()
+    if len(drawing.uv):
+        starts = offs[:-1][nonempty]
+        finite = np.ones(n, bool)
+        finite[nonempty] = np.logical_and.reduceat(finite_pt, starts)
+        safe_uv = np.where(np.isfinite(drawing.uv), drawing.uv, 0.0)
+        lo = np.zeros((n, 2))
+        hi = np.zeros((n, 2))
+        lo[nonempty] = np.minimum.reduceat(safe_uv, starts, axis=0)
+        hi[nonempty] = np.maximum.reduceat(safe_uv, starts, axis=0)
+        neg = np.zeros(n, bool)
+        neg[nonempty] = np.logical_or.reduceat(np.nan_to_num(drawing.radius) < 0, starts)
+        far = np.abs(np.concatenate([lo, hi], axis=1)).max(axis=1) > MAX_COORDINATE
+        wide = (hi - lo).max(axis=1) > MAX_EXTENT
+        for mask, why in ((~finite, "its points have NaN or infinite coordinates, radius or opacity"),
+                          (neg, "it has a negative radius"),
+                          (finite & far, f"it lies more than {MAX_COORDINATE:g} tiles from the canvas"),
+                          (finite & ~far & wide, f"it spans more than {MAX_EXTENT:g} tiles")):
+            for i in np.nonzero(mask & nonempty)[0]:
+                problems.append((int(i), why))
+        bad = np.zeros(n, bool)
+        bad[[i for i, _ in problems]] = True
+        ok &= ~bad
+    problems.sort()
+    if problems and not skip_invalid:
+        first = problems[0]
+        raise BakeError(
+            f"{len(problems)} stroke(s) cannot be baked, e.g. stroke {first[0]}: {first[1]}. Delete them, "
+            "or bake with Skip Broken Strokes"
+        )
+    ink = np.zeros(n, bool)
+    if len(drawing.uv):
+        r = np.nan_to_num(drawing.radius) * np.nan_to_num(drawing.opacity)
+        ink[nonempty] = np.maximum.reduceat(r, offs[:-1][nonempty]) > 0
+    ink &= drawing.visible
+    no_ink = int(np.count_nonzero(ok & ~ink))
+    use = np.nonzero(ok & ink)[0]
+    if len(use) == 0:
+        if problems:
+            raise BakeError(f"All {n} strokes are broken (e.g. stroke {problems[0][0]}: {problems[0][1]})")
+        raise BakeError(
+            f"None of the {n} strokes leaves ink (zero radius or opacity, or hidden materials): "
+            "nothing to bake"
+        )
+    strokes = []
+    wrapped = 0
+    for k, i in enumerate(use):
+        a, b = offs[i], offs[i + 1]
+        pts = drawing.uv[a:b]
+        shift = np.floor(pts[0])
+        if np.any(shift != 0):
+            wrapped += 1  # starts outside the tile: moved into it by whole tiles
+        strokes.append(Stroke(
+            points=pts - shift,
+            widths=2.0 * drawing.radius[a:b] * resolution,
+            opacity=np.clip(drawing.opacity[a:b], 0.0, 1.0),
+            color=np.clip(drawing.colors[i], 0.0, 1.0),
+            order=k,
+        ))
+    is_color = bool(np.any(np.ptp(drawing.colors[use], axis=1) > 1e-6))
+    return Prepared(strokes, n, no_ink, wrapped, problems if skip_invalid else [], is_color)
+
+
+# --- baking ----------------------------------------------------------------------------------------------
+
+
+def reached_count(tam: Tam) -> int:
+    """Leading tones the finest level reaches (within tolerance); the rest hold the whole drawing."""
+    tol = tone_tolerance(tam.sizes[0])
+    ok = tam.achieved[0] >= tam.tones - tol
+    return int(len(ok) if ok.all() else np.argmin(ok))
+
+
+def trim_tones(tam: Tam, k: int) -> Tam:
+    """The TAM's first k tones: what a bake with only those target tones gives (replay is prefix-wise)."""
+    cols = None if tam.stroke_columns is None else np.minimum(tam.stroke_columns, k).astype(np.int16)
+    return Tam(sizes=tam.sizes, tones=tam.tones[:k].copy(), images=[img[:k].copy() for img in tam.images],
+               style=tam.style, params=dict(tam.params), seed=tam.seed, palette=tam.palette,
+               strokes=tam.strokes, stroke_columns=cols, name=tam.name)
+
+
+@dataclass
+class BakeResult:
+    tam: Tam
+    reached: int  # tones of the target list the drawing reaches
+    targets: int  # tones asked for
+    darkest: float  # darkness of the whole drawing at the finest level
+    seconds: float
+
+
+UNREACHED_MODES = ("STOP", "REACHED", "KEEP")
+
+
+def unreached_message(darkest: float, reached: int, tones: np.ndarray, size: int) -> str:
+    where = (f"the darkest tone it reaches is {reached} of {len(tones)} (target {tones[reached - 1]:.3f})"
+             if reached else f"not even the lightest target tone ({tones[0]:.3f})")
+    return (f"The drawing reaches darkness {darkest:.3f} at {size} px: {where}; the darkest target is "
+            f"{tones[-1]:.3f}")
+
+
+def bake_strokes(
+    strokes: Sequence[Stroke],
+    tones: int | Sequence[float],
+    sizes: Sequence[int],
+    unreached: str = "STOP",
+    compositing: str = "ink",
+    keep_fraction: float = 0.5,
+    seed: int = 0,
+    progress: Callable[[float], bool | None] | None = None,
+) -> BakeResult:
+    """Replay strokes into a TAM (Webb et al. 2002, Section 4). Thread-safe: touches no bpy data.
+
+    unreached: what to do when the drawing does not reach the darkest target tone: STOP raises BakeError
+    naming the darkest tone it reaches, REACHED keeps only the tones it reaches, KEEP keeps all (the
+    unreached ones hold the whole drawing). A drawing lighter than the lightest target always raises.
+    """
+    if unreached not in UNREACHED_MODES:
+        raise ValueError(f"unreached must be one of {UNREACHED_MODES}, got {unreached!r}")
+    t0 = time.perf_counter()
+    key = _bake_key(strokes, tones, sizes, compositing, keep_fraction, seed)
+    tam = _LAST_BAKE.get(key)
+    if tam is None:
+        try:
+            tam = replay(strokes, tones=tones, sizes=sizes, compositing=compositing,
+                         keep_fraction=keep_fraction, seed=seed, progress=progress)
+        except ValueError as exc:
+            raise BakeError(str(exc)[:1].upper() + str(exc)[1:]) from exc
+        _LAST_BAKE.clear()  # one drawing's bake is kept, so a re-bake with another option is instant
+        _LAST_BAKE[key] = tam
+    target = check_tones(tones)
+    k = reached_count(tam)
+    darkest = float(tam.achieved[0].max())
+    if k == 0:
+        raise BakeError(unreached_message(darkest, 0, target, tam.sizes[0]) + ": draw more strokes")
+    if k < len(target):
+        if unreached == "STOP":
+            raise BakeError(unreached_message(darkest, k, target, tam.sizes[0])
+                            + ". Draw more strokes, or bake with Unreached Tones: Only Reached Tones")
+        if unreached == "REACHED":
+            tam = trim_tones(tam, k)
+    return BakeResult(tam, k, len(target), darkest, time.perf_counter() - t0)
+
+
+_LAST_BAKE: dict[str, Tam] = {}
+
+
+def _bake_key(strokes: Sequence[Stroke], tones: Any, sizes: Any, *params: Any) -> str:
+    h = hashlib.blake2b(digest_size=16)
+    h.update(repr((np.asarray(tones).tolist(), list(sizes), params, len(strokes))).encode())
+    for s in strokes:
+        for arr in (s.points, s.widths, s.opacity, s.color):
+            h.update(arr.tobytes())
+    return h.hexdigest()
+
+
+# --- live tone readout -----------------------------------------------------------------------------------
+
+
+@dataclass
+class Readout:
+    resolution: int
+    darkness: float = 0.0
+    measured: int = 0  # strokes measured so far
+    total: int = 0  # usable strokes in the drawing
+    strokes: int = 0  # strokes in the drawing
+    drawing_print: str = ""
+    strokes_cache: list[Stroke] = field(default_factory=list)
+    prints: list[bytes] = field(default_factory=list)
+    canvas: Canvas | None = None
+
+    @property
+    def done(self) -> bool:
+        return self.measured >= self.total
+
+
+_READOUTS: dict[str, Readout] = {}
+_PENDING: set[str] = set()
+_SLICE_SECONDS = 0.03
+
+
+def _stroke_prints(strokes: Sequence[Stroke]) -> list[bytes]:
+    out = []
+    for s in strokes:
+        h = hashlib.blake2b(digest_size=8)
+        for arr in (s.points, s.widths, s.opacity, s.color):
+            h.update(arr.tobytes())
+        out.append(h.digest())
+    return out
+
+
+def update_readout(obj: Any, resolution: int, budget: float | None = None) -> Readout:
+    """Advance the tone measurement of a canvas by up to `budget` seconds (None: to the end)."""
+    key = obj.data.name_full
+    drawing = read_drawing(obj)
+    fingerprint = drawing.fingerprint()
+    state = _READOUTS.get(key)
+    if state is None or state.resolution != resolution or state.drawing_print != fingerprint:
+        strokes: list[Stroke] = []
+        if 0 < drawing.count <= MAX_REPLAY_STROKES:
+            try:
+                strokes = prepare_strokes(drawing, resolution, skip_invalid=True).strokes
+            except BakeError:
+                strokes = []
+        prints = _stroke_prints(strokes)
+        done = state.measured if state is not None and state.resolution == resolution else 0
+        same_start = state is not None and done <= len(prints) and prints[:done] == state.prints[:done]
+        if not same_start or state.canvas is None:
+            # Not the same drawing plus strokes at its end (an erased or edited stroke, undo): start over.
+            state = Readout(resolution, canvas=Canvas(resolution, 3, "ink"))
+            _READOUTS[key] = state
+        state.drawing_print, state.strokes_cache, state.prints = fingerprint, strokes, prints
+        state.total, state.strokes = len(strokes), drawing.count
+    t0 = time.perf_counter()
+    canvas = state.canvas
+    while state.measured < state.total:
+        s = state.strokes_cache[state.measured]
+        patch = coverage(s, resolution)
+        gain, new, light = canvas.trial(patch, s.color)
+        canvas.commit(patch, new, light, gain)
+        state.measured += 1
+        if budget is not None and time.perf_counter() - t0 > budget:
+            break
+    state.darkness = canvas.darkness
+    return state
+
+
+def readout(obj: Any) -> Readout | None:
+    """The last tone measurement of a canvas, without measuring (cheap: for panels)."""
+    return _READOUTS.get(obj.data.name_full) if is_grease_pencil(obj) else None
+
+
+def request_readout(obj: Any) -> None:
+    """Measure a canvas soon, in slices on a timer (never in background mode, which has no event loop)."""
+    if bpy.app.background or not is_grease_pencil(obj):
+        return
+    _PENDING.add(obj.name_full)
+    if not bpy.app.timers.is_registered(_readout_tick):
+        bpy.app.timers.register(_readout_tick, first_interval=0.15)  # coalesce a burst of edits
+
+
+def readout_resolution() -> int:
+    """The finest resolution a bake uses by default (the preferences'), where the readout measures."""
+    from .preferences import get_preferences
+    from .tam_assets import builtin_sizes
+
+    prefs = get_preferences()
+    return builtin_sizes(prefs.tam_resolution if prefs else 256, 1)[0]
+
+
+def _readout_tick() -> float | None:
+    resolution = readout_resolution()
+    more = False
+    for name in list(_PENDING):
+        obj = bpy.data.objects.get(name)
+        try:
+            state = update_readout(obj, resolution, budget=_SLICE_SECONDS) if is_grease_pencil(obj) else None
+        except (ReferenceError, ValueError):
+            state = None
+        if state is None or state.done:
+            _PENDING.discard(name)
+        else:
+            more = True
+    _redraw_panels()
+    return 0.02 if more else None
+
+
+def _redraw_panels() -> None:
+    wm = bpy.context.window_manager
+    for window in getattr(wm, "windows", []):
+        for area in window.screen.areas:
+            if area.type in {"VIEW_3D", "PROPERTIES"}:
+                area.tag_redraw()
+
+
+@bpy.app.handlers.persistent
+def on_depsgraph_update(_scene: Any, depsgraph: Any) -> None:
+    """A canvas's drawing changed: measure its tone again (cheap to check; the work runs on a timer)."""
+    if bpy.app.background or not depsgraph.id_type_updated("GREASEPENCIL"):
+        return
+    changed = set()
+    for update in depsgraph.updates:
+        idb = getattr(update.id, "original", update.id)
+        if hasattr(idb, "layers") and CANVAS_KEY in idb.keys():
+            changed.add(idb.name_full)
+    if not changed:
+        return
+    for obj in bpy.data.objects:
+        if is_grease_pencil(obj) and obj.data.name_full in changed and GUIDE_OBJECT_KEY in obj:
+            request_readout(obj)
+
+
+@bpy.app.handlers.persistent
+def on_load_post(*_args: Any) -> None:
+    _READOUTS.clear()
+    _PENDING.clear()
