@@ -317,8 +317,9 @@ def stroke_snapshot(obj: Any) -> dict[str, list]:
                 except (TypeError, AttributeError):
                     continue
                 out[f"{key}/{attr.name}"] = arr.tolist()
-            offsets = np.empty(len(d.strokes) + 1, np.int64)
-            d.curve_offsets.foreach_get("value", offsets)
+            offsets = np.zeros(len(d.strokes) + 1, np.int64)
+            if len(d.strokes):  # an empty drawing has no offsets array at all
+                d.curve_offsets.foreach_get("value", offsets)
             out[f"{key}/offsets"] = offsets.tolist()
     return out
 
@@ -390,7 +391,7 @@ def prepare_strokes(
         wide = (hi - lo).max(axis=1) > MAX_EXTENT
         for mask, why in ((~finite, "its points have NaN or infinite coordinates, radius or opacity"),
                           (neg, "it has a negative radius"),
-                          (finite & far, f"it lies more than {MAX_COORDINATE:g} tiles from the canvas"),
+                          (finite & far, f"it lies more than {MAX_COORDINATE:g} tiles from the tile"),
                           (finite & ~far & wide, f"it spans more than {MAX_EXTENT:g} tiles")):
             for i in np.nonzero(mask & nonempty)[0]:
                 problems.append((int(i), why))
