@@ -649,21 +649,28 @@ def _redraw_panels() -> None:
                 area.tag_redraw()
 
 
-@bpy.app.handlers.persistent
-def on_depsgraph_update(_scene: Any, depsgraph: Any) -> None:
-    """A canvas's drawing changed: measure its tone again (cheap to check; the work runs on a timer)."""
-    if bpy.app.background or not depsgraph.id_type_updated("GREASEPENCIL"):
-        return
+def changed_canvases(depsgraph: Any) -> list[Any]:
+    """The canvas objects whose drawing this depsgraph update changed (cheap: most updates have none)."""
+    if not depsgraph.id_type_updated("GREASEPENCIL_V3"):  # the v3 data's ID type, in 4.3-4.5 and 5.0
+        return []
     changed = set()
     for update in depsgraph.updates:
         idb = getattr(update.id, "original", update.id)
         if hasattr(idb, "layers") and CANVAS_KEY in idb.keys():
             changed.add(idb.name_full)
     if not changed:
+        return []
+    return [obj for obj in bpy.data.objects
+            if is_grease_pencil(obj) and obj.data.name_full in changed and GUIDE_OBJECT_KEY in obj]
+
+
+@bpy.app.handlers.persistent
+def on_depsgraph_update(_scene: Any, depsgraph: Any) -> None:
+    """A canvas's drawing changed: measure its tone again (the work runs in slices on a timer)."""
+    if bpy.app.background:
         return
-    for obj in bpy.data.objects:
-        if is_grease_pencil(obj) and obj.data.name_full in changed and GUIDE_OBJECT_KEY in obj:
-            request_readout(obj)
+    for obj in changed_canvases(depsgraph):
+        request_readout(obj)
 
 
 @bpy.app.handlers.persistent

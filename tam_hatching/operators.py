@@ -556,11 +556,11 @@ class TAM_OT_add_builtin(_JobOperator, bpy.types.Operator):
         sizes = tam_assets.builtin_sizes(self.resolution, self.levels)
         name, tones = self.builtin, self.tones
         self._targets = [o.name for o in _selected_targets(context)] if self.assign else []
-        self._cached = tam_assets.builtin_path(name, tones, sizes).is_file()
-        tam_assets.cache_dir()  # created here, on the main thread (it asks bpy where)
+        folder = tam_assets.cache_dir()  # asked here, on the main thread: it calls into bpy
+        self._cached = tam_assets.builtin_path(name, tones, sizes, folder=folder).is_file()
 
         def work(progress: Callable[[float], bool]) -> Any:
-            return tam_assets.builtin_tam(name, tones, sizes, progress=progress)
+            return tam_assets.builtin_tam(name, tones, sizes, progress=progress, folder=folder)
 
         return f"Generating the built-in {tam_assets.BUILTINS[name].label} TAM", work
 

@@ -404,13 +404,13 @@ def builtin_key(name: str, tones: int, sizes: tuple[int, ...], seed: int, candid
 
 
 def builtin_path(name: str, tones: int, sizes: tuple[int, ...], seed: int = 1,
-                 candidates: int = DEFAULT_CANDIDATES) -> Path:
-    return cache_dir() / f"{builtin_key(name, tones, sizes, seed, candidates)}.tam"
+                 candidates: int = DEFAULT_CANDIDATES, folder: Path | None = None) -> Path:
+    return (folder or cache_dir()) / f"{builtin_key(name, tones, sizes, seed, candidates)}.tam"
 
 
 def cached_builtin(name: str, tones: int, sizes: tuple[int, ...], seed: int = 1,
-                   candidates: int = DEFAULT_CANDIDATES) -> Tam | None:
-    path = builtin_path(name, tones, sizes, seed, candidates)
+                   candidates: int = DEFAULT_CANDIDATES, folder: Path | None = None) -> Tam | None:
+    path = builtin_path(name, tones, sizes, seed, candidates, folder)
     if not path.is_file():
         return None
     try:
@@ -426,19 +426,21 @@ def builtin_tam(
     seed: int = 1,
     candidates: int = DEFAULT_CANDIDATES,
     progress: Callable[[float], bool | None] | None = None,
+    folder: Path | None = None,
 ) -> Tam:
-    """A built-in TAM: from the cache, else generated (can take a minute) and cached. Thread-safe (no bpy
-    data touched besides reading paths)."""
+    """A built-in TAM: from the cache, else generated (can take a minute) and cached. Given the cache
+    `folder` (``cache_dir()``, which asks Blender) it touches no bpy at all, so it may run in a thread."""
     if name not in BUILTINS:
         raise ValueError(f"unknown built-in TAM {name!r} (choose from {', '.join(BUILTINS)})")
-    tam = cached_builtin(name, tones, sizes, seed, candidates)
+    folder = folder or cache_dir()
+    tam = cached_builtin(name, tones, sizes, seed, candidates, folder)
     if tam is not None:
         return tam
     spec = BUILTINS[name]
     tam = generate(spec.style, tones=tones, sizes=sizes, seed=seed, candidates=candidates,
                    palette=list(spec.palette) if spec.palette else None, progress=progress)
     tam.name = spec.label
-    tamfile.save(tam, builtin_path(name, tones, sizes, seed, candidates))
+    tamfile.save(tam, builtin_path(name, tones, sizes, seed, candidates, folder))
     return tam
 
 

@@ -115,3 +115,42 @@ emit(res2)
     assert cache.is_relative_to(blender_user_dirs.extensions) and not cache.is_relative_to(installed), cache
     assert len(files) == 1 and Path(files[0]).parent == cache
     assert not list(installed.rglob("*.tam"))
+
+
+THREAD = ARTIST_PRELUDE + r'''
+bpy.ops.wm.read_homefile(use_empty=True)
+canvas = new_canvas()
+draw(canvas, hatching(1500, seed=31, radius=0.004))
+strokes = gpen.prepare_strokes(gpen.read_drawing(canvas), 256).strokes
+n_tams = len(tam_assets.all_tams())
+
+
+def work(progress):
+    return gpen.bake_strokes(strokes, 64, (256, 128, 64, 32), "KEEP", "ink", 0.6, 0, progress)
+
+
+# What the modal bake does on Esc: the worker stops at its next progress call and hands back nothing.
+job = operators.Job("test bake", work).start()
+ticks = []
+t0 = time.perf_counter()
+while time.perf_counter() - t0 < 0.6:
+    t = time.perf_counter()
+    time.sleep(0.05)
+    ticks.append(time.perf_counter() - t - 0.05)
+progress = job.progress
+t = time.perf_counter()
+job.cancel()
+job.wait(10)
+emit({"cancelled": job.cancelled, "stop_seconds": time.perf_counter() - t, "result": job.result is None,
+      "error": repr(job.error), "progress": progress, "late": max(ticks),
+      "new_tams": len(tam_assets.all_tams()) - n_tams, "cached": len(gpen._LAST_BAKE)})
+'''
+
+
+def test_threaded_bake_cancels_promptly(blender_user_dirs: UserDirs) -> None:
+    res = run_bpy(THREAD, user_dirs=blender_user_dirs).result
+    assert res["cancelled"] is True and res["result"] is True and res["error"] == "None"
+    assert 0 < res["progress"] < 1
+    assert res["stop_seconds"] < 1.0
+    assert res["late"] < 0.5  # the main thread kept running while the worker baked
+    assert res["new_tams"] == 0 and res["cached"] == 0

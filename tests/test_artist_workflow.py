@@ -186,3 +186,49 @@ def test_artist_draws_bakes_saves_and_reloads(tmp_path: Path, blender_user_dirs:
         before, after = read_png(out / "before.png"), read_png(out / "after.png")
         assert np.array_equal(before, after)
         assert before[..., :3].min() < 128  # something was hatched
+
+
+READOUT = ARTIST_PRELUDE + r'''
+from tam_hatching.core.replay import darkest_reached
+
+bpy.ops.wm.read_homefile(use_empty=True)
+canvas = new_canvas()
+seen = []
+
+
+def probe(_scene, depsgraph):
+    seen.append([o.name for o in gpen.changed_canvases(depsgraph)])
+
+
+bpy.app.handlers.depsgraph_update_post.append(probe)
+first = hatching(120, seed=21, radius=0.02)
+draw(canvas, first)
+canvas.data.update_tag()
+bpy.context.view_layer.update()
+res = {"handler_saw": seen[-1] if seen else None}
+a = gpen.update_readout(canvas, 64)
+res["first"] = [a.measured, a.darkness]
+res["first_core"] = darkest_reached(
+    gpen.prepare_strokes(gpen.read_drawing(canvas), 64).strokes, 64)
+# More strokes at the end: only they are measured (the state carries on).
+draw(canvas, first + hatching(80, seed=22, radius=0.02))
+b = gpen.update_readout(canvas, 64, budget=0.0)  # one stroke a slice at most
+res["resumed_from"] = b.measured
+b = gpen.update_readout(canvas, 64)
+res["second"] = [b.measured, b.darkness]
+# An erased stroke (not at the end): measured again from the start.
+draw(canvas, first[1:])
+c = gpen.update_readout(canvas, 64, budget=0.0)
+res["restarted_at"] = c.measured
+emit(res)
+'''
+
+
+def test_live_tone_readout(blender_user_dirs: UserDirs) -> None:
+    res = run_bpy(READOUT, user_dirs=blender_user_dirs).result
+    assert res["handler_saw"] == ["TAM Canvas"]
+    assert res["first"][0] == 120
+    assert abs(res["first"][1] - res["first_core"]) < 1e-3  # float canvas vs the 8-bit image
+    assert res["resumed_from"] == 121  # the first 120 were kept, one new stroke measured in the slice
+    assert res["second"][0] == 200 and res["second"][1] > res["first"][1]
+    assert res["restarted_at"] == 1
