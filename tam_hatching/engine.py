@@ -21,6 +21,7 @@ Python API (needs a GPU context: inside ``RenderEngine.render`` or after any Wor
 
 from __future__ import annotations
 
+import atexit
 import math
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -532,6 +533,28 @@ COMPAT_PANELS = (
     "RENDER_PT_frame_range",
     "RENDER_PT_film",
 )
+
+
+def _unregister_at_exit() -> None:
+    # bpy 4.5 as a Python module hangs at interpreter exit while add-on classes (a RenderEngine, among
+    # others) are still registered: undo the whole registration first.  Harmless on 5.0 and in the app.
+    from . import registration
+
+    try:
+        registration.unregister()
+    except Exception:  # exiting anyway
+        pass
+
+
+def register_hook() -> None:
+    """Registration hook: the engine in built-in panels, and the exit guard."""
+    atexit.register(_unregister_at_exit)
+    add_compat_panels()
+
+
+def unregister_hook() -> None:
+    atexit.unregister(_unregister_at_exit)
+    remove_compat_panels()
 
 
 def add_compat_panels() -> None:

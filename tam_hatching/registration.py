@@ -55,7 +55,7 @@ HANDLERS: list[tuple[str, Callable[..., None]]] = [
 ]
 
 HOOKS: list[tuple[Callable[[], None], Callable[[], None]]] = [
-    (engine.add_compat_panels, engine.remove_compat_panels),
+    (engine.register_hook, engine.unregister_hook),
     (ui.add_menus, ui.remove_menus),
 ]
 
