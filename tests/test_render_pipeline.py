@@ -80,7 +80,7 @@ emit(sorted(os.listdir(out)))
 ANIMATION_ONE_FRAME = r'''
 import sys
 import tam_hatching
-from tam_hatching import properties
+from tam_hatching import properties, tam_assets
 tam_hatching.register()
 blend, out = sys.argv[1], sys.argv[2]
 bpy.ops.wm.open_mainfile(filepath=blend)
@@ -89,7 +89,7 @@ scene.frame_set(3)
 scene.render.filepath = out + "/alone_3.png"
 bpy.ops.render.render(write_still=True)
 tam = properties.get_tam_for_object(bpy.data.objects["Sphere"])
-emit({"sizes": list(tam.sizes), "tones": len(tam.tones), "texts": [t.name for t in bpy.data.texts]})
+emit({"sizes": list(tam.sizes), "tones": len(tam.tones), "carriers": [b.name for b in tam_assets.all_tams()]})
 '''
 
 
@@ -109,7 +109,7 @@ def test_animation_and_farm_determinism(tmp_path, tmp_path_factory, blender_user
     # came out of the file.
     run = run_bpy(ANIMATION_ONE_FRAME, args=[str(blend), str(out)], user_dirs=blender_user_dirs)
     assert run.result["sizes"] == [128, 64, 32] and run.result["tones"] == 63
-    assert ".tam:anim" in run.result["texts"]
+    assert "anim" in run.result["carriers"]
     alone = read_png(out / "alone_3.png")
     assert np.array_equal(alone, frames[2])
 
