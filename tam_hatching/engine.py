@@ -163,9 +163,14 @@ def mesh_key(obj: Any, settings: Any) -> tuple:
     return (obj.type, ptr, settings.uv_map, settings.modulation_uv_map)
 
 
-def collect_items(depsgraph: Any, cache: dict | None = None) -> list[DrawItem]:
-    """Every surface instance of the evaluated depsgraph.  ``cache`` maps mesh keys to arrays (per frame)."""
+def collect_items(depsgraph: Any, cache: dict | None = None, key_fn: Any = None) -> list[DrawItem]:
+    """Every surface instance of the evaluated depsgraph.
+
+    ``cache`` maps mesh keys (``key_fn(obj, settings)``, default ``mesh_key``: valid within one frame) to
+    arrays; the viewport passes a persistent cache with name-based keys and drops entries on updates.
+    """
     cache = {} if cache is None else cache
+    key_fn = key_fn or mesh_key
     scene = depsgraph.scene_eval
     items = []
     for inst in depsgraph.object_instances:
@@ -173,7 +178,7 @@ def collect_items(depsgraph: Any, cache: dict | None = None) -> list[DrawItem]:
         if obj.type not in mesh_batches.MESHABLE:
             continue
         s = _settings(obj)
-        key = mesh_key(obj, s)
+        key = key_fn(obj, s)
         arrays = cache.get(key)
         if arrays is None:
             arrays = mesh_batches.object_arrays(obj, s.uv_map, s.modulation_uv_map)
@@ -300,13 +305,6 @@ def shadow_setup(
     return ShadowSetup(vp, to_tex @ vp, bias, 1.5 * texel, size)
 
 
-def scene_lights(depsgraph: Any, view: View) -> list[scene_tone.SceneLight]:
-    lights = scene_tone.lights_from_depsgraph(depsgraph, depsgraph.scene_eval.tam_hatching.light_scale)
-    if not lights:
-        lights = [scene_tone.headlight(view.direction)]
-    return lights
-
-
 # --- drawing ----------------------------------------------------------------------------------------------
 
 
@@ -391,38 +389,62 @@ class Drawer:
     lod_offset = 0.0  # -log2(supersampling): strokes keep their size in output pixels
 
 
-def scene_ubo(depsgraph: Any, view: View, items: list[DrawItem], drawer: Drawer) -> tuple[Any, Any, Any]:
-    """(uniform buffer, shadow map offscreen or None, lights) for a frame; draws the shadow map."""
-    import gpu
+@dataclass
+class FrameLights:
+    """The scene's lights for a frame and the key light's shadow map (drawn by ``prepare_lights``)."""
 
+    lights: list[scene_tone.SceneLight]
+    setup: ShadowSetup | None = None
+    shadow: Any = None  # GPUOffScreen holding the depth map
+
+    @property
+    def shadow_texture(self) -> Any:
+        return self.shadow.texture_color if self.shadow is not None else None
+
+    def free(self) -> None:
+        if self.shadow is not None:
+            self.shadow.free()
+            self.shadow = None
+
+
+def prepare_lights(depsgraph: Any, items: list[DrawItem], drawer: Drawer) -> FrameLights:
+    """Lights of the evaluated scene; with shadows on, picks the key light and draws its shadow map."""
     s = depsgraph.scene_eval.tam_hatching
-    lights = scene_lights(depsgraph, view)
+    lights = scene_tone.lights_from_depsgraph(depsgraph, s.light_scale)
+    out = FrameLights(lights)
     bounds = world_bounds(items)
-    shadow = None
-    setup = None
     if s.use_shadows and bounds is not None:
         key = scene_tone.choose_key_light(lights, tuple((bounds[0] + bounds[1]) / 2))
         if key >= 0:
-            setup = shadow_setup(lights[key], bounds, int(s.shadow_size))
-            if setup is not None:
+            out.setup = shadow_setup(lights[key], bounds, int(s.shadow_size))
+            if out.setup is not None:
                 lights[key].is_key = True
-                shadow = drawer.draw_shadow_map(items, setup)
+                out.shadow = drawer.draw_shadow_map(items, out.setup)
+    return out
+
+
+def make_scene_ubo(settings: Any, view: View, frame: FrameLights, linear_output: bool = False) -> Any:
+    """The SceneData uniform buffer for a view (the headlight stands in when the scene has no light)."""
+    import gpu
+
+    lights = frame.lights or [scene_tone.headlight(view.direction)]
+    setup = frame.setup
     data = shaders.pack_scene_data(
         view.view_proj,
         view.position,
         view.direction,
         view.perspective,
-        tuple(s.paper_color),
-        tuple(s.ink_color),
+        tuple(settings.paper_color),
+        tuple(settings.ink_color),
         scene_tone.pack_lights(lights),
         shadow_matrix=setup.matrix if setup else None,
         shadow_bias=setup.bias if setup else 0.0,
         shadow_size=setup.size if setup else 1,
-        shadow_strength=s.shadow_strength,
+        shadow_strength=settings.shadow_strength,
         shadow_normal_offset=setup.normal_offset if setup else 0.0,
+        linear_output=linear_output,
     )
-    ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
-    return ubo, shadow, lights
+    return gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
 
 
 def output_size(scene: Any) -> tuple[int, int]:
@@ -451,7 +473,8 @@ def render_image(
     items = collect_items(depsgraph)
     drawer = Drawer()
     drawer.lod_offset = -math.log2(ss)
-    ubo, shadow, _ = scene_ubo(depsgraph, view, items, drawer)
+    frame = prepare_lights(depsgraph, items, drawer)
+    ubo = make_scene_ubo(s, view, frame)
     transparent = scene.render.film_transparent
     paper = tuple(s.paper_color)
     clear = (0.0, 0.0, 0.0, 0.0) if transparent else (*paper, 1.0)
@@ -461,12 +484,11 @@ def render_image(
         with off.bind():
             fb = gpu.state.active_framebuffer_get()
             fb.clear(color=clear, depth=1.0)
-            drawer.draw_items(items, ubo, shadow.texture_color if shadow is not None else None)
+            drawer.draw_items(items, ubo, frame.shadow_texture)
             buf = fb.read_color(0, 0, w, h, 4, 0, "FLOAT")
     finally:
         off.free()
-        if shadow is not None:
-            shadow.free()
+        frame.free()
     buf.dimensions = w * h * 4
     px = np.asarray(buf, dtype=np.float32).reshape(h, w, 4)
     if ss > 1:

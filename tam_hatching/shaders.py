@@ -65,6 +65,7 @@ def pack_scene_data(
     shadow_size: int = 1,
     shadow_strength: float = 1.0,
     shadow_normal_offset: float = 0.0,
+    linear_output: bool = False,
 ) -> np.ndarray:
     """Float32 array of the SceneData uniform buffer.
 
@@ -85,7 +86,7 @@ def pack_scene_data(
     lights = np.asarray(lights, dtype=np.float32).reshape(-1, 12)[:MAX_LIGHTS]
     n = len(lights)
     key = np.nonzero(lights[:, 10] > 0.5)[0]
-    data[_OFF_INFO : _OFF_INFO + 2] = (n, key[0] if len(key) else -1)
+    data[_OFF_INFO : _OFF_INFO + 3] = (n, key[0] if len(key) else -1, 1.0 if linear_output else 0.0)
     data[_OFF_LIGHT_POS : _OFF_LIGHT_POS + 4 * n] = lights[:, 0:4].ravel()
     data[_OFF_LIGHT_DIR : _OFF_LIGHT_DIR + 4 * n] = lights[:, 4:8].ravel()
     data[_OFF_LIGHT_SPOT : _OFF_LIGHT_SPOT + 4 * n] = lights[:, 8:12].ravel()

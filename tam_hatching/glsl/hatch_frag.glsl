@@ -88,5 +88,10 @@ void main()
   else {
     color = mix(scene.ink.rgb, scene.paper.rgb, refl.r);
   }
+  if (scene.info.z > 0.5) {
+    /* Viewport: scene-linear, for Blender's display transform (sRGB decode of the display value). */
+    vec3 c = clamp(color, 0.0, 1.0);
+    color = mix(pow((c + 0.055) / 1.055, vec3(2.4)), c / 12.92, vec3(lessThanEqual(c, vec3(0.04045))));
+  }
   frag_color = vec4(color, 1.0);
 }

@@ -9,7 +9,7 @@ struct SceneData {
   vec4 ink;                   /* rgb, display-referred */
   vec4 shadow_params;         /* x: shadow map on, y: depth bias, z: 1 / map size, w: shadow strength */
   vec4 shadow_extra;          /* x: normal offset in world units */
-  vec4 info;                  /* x: light count, y: key light index (-1 = none) */
+  vec4 info;                  /* x: light count, y: key light index (-1 = none), z: output scene-linear */
   vec4 light_pos[MAX_LIGHTS]; /* xyz position; w: type 0 sun, 1 point, 2 spot, 3 area */
   vec4 light_dir[MAX_LIGHTS]; /* xyz: direction the light shines along; w: strength (see scene_tone.py) */
   vec4 light_spot[MAX_LIGHTS];/* x: cos(spot_size / 2), y: 1 / blend width in cosine, z: is the key light */
