@@ -172,6 +172,7 @@ def collect_items(depsgraph: Any, cache: dict | None = None, key_fn: Any = None)
     cache = {} if cache is None else cache
     key_fn = key_fn or mesh_key
     scene = depsgraph.scene_eval
+    with_edges = bool(scene.tam_hatching.use_lines)
     items = []
     for inst in depsgraph.object_instances:
         obj = inst.object
@@ -180,8 +181,8 @@ def collect_items(depsgraph: Any, cache: dict | None = None, key_fn: Any = None)
         s = _settings(obj)
         key = key_fn(obj, s)
         arrays = cache.get(key)
-        if arrays is None:
-            arrays = mesh_batches.object_arrays(obj, s.uv_map, s.modulation_uv_map)
+        if arrays is None or (with_edges and arrays.edges is None and not arrays.empty):
+            arrays = mesh_batches.object_arrays(obj, s.uv_map, s.modulation_uv_map, with_edges)
             cache[key] = arrays
         if arrays is None or arrays.empty:
             continue
@@ -374,8 +375,13 @@ class Drawer:
                 1.0 if tex.is_color else 0.0,
             )
             data = shaders.pack_object_data(
-                it.matrix, it.uv_xform, it.tone_params, options,
-                it.modulation_strength if mod is not white else 0.0, tex.sizes, tex.six_tones,
+                it.matrix,
+                it.uv_xform,
+                it.tone_params,
+                options,
+                it.modulation_strength if mod is not white else 0.0,
+                tex.sizes,
+                tex.six_tones,
             )
             obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
             sh.uniform_block("obj", obj_ubo)
@@ -387,6 +393,71 @@ class Drawer:
         gpu.state.depth_mask_set(False)
 
     lod_offset = 0.0  # -log2(supersampling): strokes keep their size in output pixels
+
+    def draw_lines(
+        self,
+        items: list[DrawItem],
+        view: View,
+        settings: Any,
+        width: int,
+        height: int,
+        scale: float = 1.0,
+        linear_output: bool = False,
+    ) -> int:
+        """Silhouette, boundary and crease lines over the drawn surfaces (depth tested); returns the count.
+
+        Segments are pulled 0.2 % of the way toward the eye so they win the depth test against the
+        surface they lie on, and lose it against surfaces in front.
+        """
+        import gpu
+        from gpu_extras.batch import batch_for_shader
+
+        if not settings.use_lines or not (settings.use_silhouettes or settings.use_creases):
+            return 0
+        eye = np.asarray(view.position, dtype=np.float64)
+        view_dir = np.asarray(view.direction, dtype=np.float64)
+        chunks = []
+        for it in items:
+            if it.arrays.edges is None:
+                continue
+            seg = it.arrays.edges.select(
+                np.asarray(it.matrix),
+                eye,
+                view_dir,
+                view.perspective,
+                settings.use_silhouettes,
+                settings.use_creases,
+                settings.crease_angle,
+            )
+            if len(seg):
+                chunks.append(seg)
+        if not chunks:
+            return 0
+        seg = np.concatenate(chunks).reshape(-1, 3)
+        if view.perspective:
+            seg += (eye[None, :] - seg) * 0.002
+        else:
+            bounds = world_bounds(items)
+            size = float(np.linalg.norm(bounds[1] - bounds[0])) if bounds else 1.0
+            seg -= view_dir[None, :] * 0.002 * size
+        color = np.array([*settings.line_color, 1.0], dtype=np.float32)
+        if linear_output:
+            color = display_to_linear(color[None])[0]
+        shader = gpu.shader.from_builtin("POLYLINE_UNIFORM_COLOR")
+        batch = batch_for_shader(shader, "LINES", {"pos": seg.astype(np.float32)})
+        gpu.state.depth_test_set("LESS_EQUAL")
+        gpu.state.depth_mask_set(False)
+        gpu.state.blend_set("ALPHA")
+        with gpu.matrix.push_pop(), gpu.matrix.push_pop_projection():
+            gpu.matrix.load_matrix(view.view)
+            gpu.matrix.load_projection_matrix(view.proj)
+            shader.uniform_float("viewportSize", (float(width), float(height)))
+            shader.uniform_float("lineWidth", float(settings.line_width) * scale)
+            shader.uniform_float("color", tuple(float(c) for c in color))
+            batch.draw(shader)
+        gpu.state.blend_set("NONE")
+        gpu.state.depth_test_set("NONE")
+        return len(seg) // 2
 
 
 @dataclass
@@ -485,6 +556,7 @@ def render_image(
             fb = gpu.state.active_framebuffer_get()
             fb.clear(color=clear, depth=1.0)
             drawer.draw_items(items, ubo, frame.shadow_texture)
+            drawer.draw_lines(items, view, s, w, h, scale=ss)
             buf = fb.read_color(0, 0, w, h, 4, 0, "FLOAT")
     finally:
         off.free()

@@ -18,6 +18,81 @@ MESHABLE = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
 
 
 @dataclass
+class EdgeData:
+    """Mesh edges with their faces, for lines: creases are fixed, silhouettes depend on the view."""
+
+    positions: np.ndarray  # (v, 3) float32 vertex positions, object space
+    edges: np.ndarray  # (e, 2) int32 vertex indices
+    faces: np.ndarray  # (e, 2) int32 adjacent polygons (-1: none, a boundary edge)
+    angle: np.ndarray  # (e,) float32 angle between the two face normals (pi on boundaries)
+    sharp: np.ndarray  # (e,) bool: marked sharp
+    face_normals: np.ndarray  # (f, 3) float32
+    face_centers: np.ndarray  # (f, 3) float32
+
+    def select(
+        self,
+        matrix: np.ndarray,
+        eye: np.ndarray,
+        view_dir: np.ndarray,
+        perspective: bool,
+        silhouettes: bool,
+        creases: bool,
+        crease_angle: float,
+    ) -> np.ndarray:
+        """(k, 2, 3) world-space segments of the lines to draw for a view."""
+        m = np.asarray(matrix, dtype=np.float64)
+        pick = np.zeros(len(self.edges), bool)
+        boundary = self.faces[:, 1] < 0
+        if silhouettes and len(self.face_normals):
+            nm = np.linalg.inv(m[:3, :3]).T if abs(np.linalg.det(m[:3, :3])) > 1e-20 else np.identity(3)
+            n = self.face_normals @ nm.T
+            c = self.face_centers @ m[:3, :3].T + m[:3, 3]
+            v = (eye[None, :] - c) if perspective else np.broadcast_to(-view_dir, c.shape)
+            front = np.sum(n * v, axis=1) > 0.0
+            f0, f1 = self.faces[:, 0], np.maximum(self.faces[:, 1], 0)
+            pick |= boundary | (~boundary & (front[f0] != front[f1]))
+        if creases:
+            pick |= ~boundary & ((self.angle > crease_angle) | self.sharp)
+        seg = self.positions[self.edges[pick]].astype(np.float64)  # (k, 2, 3)
+        return seg @ m[:3, :3].T + m[:3, 3]
+
+
+def edge_data(mesh: Any, positions: np.ndarray) -> EdgeData:
+    """Edge-face adjacency, dihedral angles and sharp marks of a bpy Mesh (positions: its vertices)."""
+    n_e, n_f, n_l = len(mesh.edges), len(mesh.polygons), len(mesh.loops)
+    edges = np.empty(n_e * 2, np.int32)
+    mesh.edges.foreach_get("vertices", edges)
+    edges = edges.reshape(-1, 2)
+    normals = np.empty(n_f * 3, np.float32)
+    mesh.polygons.foreach_get("normal", normals)
+    centers = np.empty(n_f * 3, np.float32)
+    mesh.polygons.foreach_get("center", centers)
+    totals = np.empty(n_f, np.int32)
+    mesh.polygons.foreach_get("loop_total", totals)
+    loop_edge = np.empty(n_l, np.int32)
+    mesh.loops.foreach_get("edge_index", loop_edge)
+    loop_poly = np.repeat(np.arange(n_f, dtype=np.int32), totals)
+    order = np.argsort(loop_edge, kind="stable")
+    e_sorted, p_sorted = loop_edge[order], loop_poly[order]
+    uniq, first, count = np.unique(e_sorted, return_index=True, return_counts=True)
+    faces = np.full((n_e, 2), -1, np.int32)
+    faces[uniq, 0] = p_sorted[first]
+    two = count >= 2
+    faces[uniq[two], 1] = p_sorted[first[two] + 1]
+    normals = normals.reshape(-1, 3)
+    angle = np.full(n_e, np.pi, np.float32)
+    inner = faces[:, 1] >= 0
+    if inner.any():
+        dots = np.sum(normals[faces[inner, 0]] * normals[faces[inner, 1]], axis=1)
+        angle[inner] = np.arccos(np.clip(dots, -1.0, 1.0))
+    sharp = np.zeros(n_e, bool)
+    attr = mesh.attributes.get("sharp_edge")
+    if attr is not None and attr.domain == "EDGE" and attr.data_type == "BOOLEAN":
+        attr.data.foreach_get("value", sharp)
+    return EdgeData(positions.reshape(-1, 3), edges, faces, angle, sharp, normals, centers.reshape(-1, 3))
+
+
+@dataclass
 class MeshArrays:
     positions: np.ndarray  # (n, 3) float32, object space, one per corner
     normals: np.ndarray  # (n, 3) float32, object space (split normals: smooth, flat, sharp edges)
@@ -25,7 +100,7 @@ class MeshArrays:
     muvs: np.ndarray  # (n, 2) float32 modulation UVs (copy of uvs unless a map is named)
     indices: np.ndarray  # (t, 3) uint32
     has_uv: bool
-    edges: np.ndarray | None = None  # (e, 2) uint32 vertex indices of feature edges (filled by lines.py)
+    edges: EdgeData | None = None  # for silhouette and crease lines (extracted when lines are on)
 
     @property
     def empty(self) -> bool:
@@ -61,8 +136,10 @@ def _corner_uvs(layer: Any, n: int) -> np.ndarray:
     return uv.reshape(n, 2)
 
 
-def mesh_arrays(mesh: Any, uv_map: str = "", modulation_uv_map: str = "") -> MeshArrays:
-    """Arrays of an (evaluated) bpy Mesh."""
+def mesh_arrays(
+    mesh: Any, uv_map: str = "", modulation_uv_map: str = "", with_edges: bool = False
+) -> MeshArrays:
+    """Arrays of an (evaluated) bpy Mesh; ``with_edges`` adds the edge data that lines need."""
     mesh.calc_loop_triangles()
     n_tri = len(mesh.loop_triangles)
     n_corner = len(mesh.loops)
@@ -90,21 +167,24 @@ def mesh_arrays(mesh: Any, uv_map: str = "", modulation_uv_map: str = "") -> Mes
         muvs,
         tris.reshape(-1, 3).astype(np.uint32),
         has_uv,
+        edge_data(mesh, co) if with_edges else None,
     )
 
 
-def object_arrays(obj: Any, uv_map: str = "", modulation_uv_map: str = "") -> MeshArrays | None:
+def object_arrays(
+    obj: Any, uv_map: str = "", modulation_uv_map: str = "", with_edges: bool = False
+) -> MeshArrays | None:
     """Arrays of an evaluated object (modifiers, deformation, geometry nodes applied); None: no surface."""
     if obj.type not in MESHABLE:
         return None
     if obj.type == "MESH" and obj.data is not None:
-        return mesh_arrays(obj.data, uv_map, modulation_uv_map)
+        return mesh_arrays(obj.data, uv_map, modulation_uv_map, with_edges)
     try:
         mesh = obj.to_mesh()
     except RuntimeError:
         return None
     try:
-        return _empty() if mesh is None else mesh_arrays(mesh, uv_map, modulation_uv_map)
+        return _empty() if mesh is None else mesh_arrays(mesh, uv_map, modulation_uv_map, with_edges)
     finally:
         obj.to_mesh_clear()
 

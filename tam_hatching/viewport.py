@@ -26,8 +26,12 @@ def view_key(obj: Any, settings: Any) -> tuple:
     """Cache key that survives depsgraph updates (pointers of evaluated data do not)."""
     original = getattr(obj, "original", None) or obj
     data = obj.data
-    return (original.name_full, data.name_full if data is not None else "", settings.uv_map,
-            settings.modulation_uv_map)
+    return (
+        original.name_full,
+        data.name_full if data is not None else "",
+        settings.uv_map,
+        settings.modulation_uv_map,
+    )
 
 
 @dataclass
@@ -101,6 +105,7 @@ def draw_view(state: ViewState, depsgraph: Any, view: eng.View, width: int, heig
         fb = gpu.state.active_framebuffer_get()
         fb.clear(color=tuple(float(c) for c in paper), depth=1.0)
         state.drawer.draw_items(state.items, ubo, frame.shadow_texture)
+        state.drawer.draw_lines(state.items, view, s, width, height, linear_output=True)
     return off
 
 

@@ -341,3 +341,37 @@ def test_looks(tmp_path, tmp_path_factory, blender_user_dirs):
     assert abs(lit[strip].mean() - expected) < 0.05
     assert shadowed[strip].mean() > 0.9
     assert abs(shadowed[away].mean() - lit[away].mean()) < 0.01
+
+
+LINES = SCENE_PRELUDE + r'''
+out = sys.argv[1]
+setup_render(res=96, tones=16, size=64, levels=2)
+bpy.ops.mesh.primitive_cube_add(size=1.0)
+cube = bpy.context.object
+cube.rotation_euler = (math.radians(35), 0.0, math.radians(45))  # two faces in view, a crease between
+cube.tam_hatching.ambient = 1.0  # paper everywhere: only lines can ink
+add_camera(location=(0, 0, 5), ortho=2.5)
+add_sun()
+s = scene.tam_hatching
+res = {"off": render_png(f"{out}/off.png")}
+s.use_lines = True
+s.line_width = 2.0
+s.use_creases = False
+res["silhouette"] = render_png(f"{out}/silhouette.png")
+s.use_creases = True
+res["creases"] = render_png(f"{out}/creases.png")
+s.line_color = (1.0, 0.0, 0.0)
+res["red"] = render_png(f"{out}/red.png")
+emit(res)
+'''
+
+
+def test_lines(tmp_path, blender_user_dirs):
+    r = run_bpy(LINES, args=[str(tmp_path)], user_dirs=blender_user_dirs).result
+    assert darkness(r["off"]).max() == 0.0
+    sil, cre = darkness(r["silhouette"]) > 0.5, darkness(r["creases"]) > 0.5
+    assert sil.sum() > 100  # the outline
+    assert not sil[40:56, 40:56].any()  # the centre corner is inside the outline
+    assert cre.sum() > sil.sum() + 40 and cre[40:56, 40:56].any()  # the crease crosses the middle
+    red = read_png(r["red"])[..., :3].astype(int)
+    assert ((red[..., 0] == 255) & (red[..., 1] < 60)).sum() > 100
