@@ -22,12 +22,14 @@ WIDTH_PER_DISTANCE = 36.0 / 50.0
 
 FIDELITY = SCENE_PRELUDE + r'''
 tam_path, scheme, out = sys.argv[1], sys.argv[2], sys.argv[3]
+scheme, _, layout = scheme.partition(":")
 setup_render(res=128)
 tam = load_tam(tam_path)
 plane_size = 20.0
 # One TAM tile across the view at distance 1, two at 2, four at 4: 1, 2, 4 texels of the 128-texel finest
 # level per pixel, so levels 0, 1 and 2 are used, each on whole tiles.
-add_plane(size=plane_size, tam=tam, scheme=scheme, scale=plane_size / (1.0 * 36.0 / 50.0))
+plane = add_plane(size=plane_size, tam=tam, scheme=scheme, scale=plane_size / (1.0 * 36.0 / 50.0))
+plane.tam_hatching.volume_layout = layout or "full"
 cam = add_camera()
 sun = add_sun()
 rows = []
@@ -42,12 +44,18 @@ emit(rows)
 '''
 
 
-@pytest.mark.parametrize("scheme", ["VOLUME", "THRESHOLD"])
+@pytest.mark.parametrize("scheme", ["VOLUME", "THRESHOLD", "VOLUME:paper"])
 def test_tone_fidelity(scheme, tmp_path, tmp_path_factory, blender_user_dirs):
+    """The paper layout (Webb 2002's interleaved tones) reaches only its level's darkest slice: with 63
+    tones 63/64 at level 0, 62/64 at level 1, 60/64 at level 2 (its loss of tone range, Sec. 3.1)."""
     tam = tam_file(tmp_path_factory)
     run = run_bpy(FIDELITY, args=[str(tam), scheme, str(tmp_path)], user_dirs=blender_user_dirs)
     rows = np.array(run.result)
-    errors = np.abs(rows[:, 2] - rows[:, 1])
+    target = rows[:, 1].copy()
+    if scheme.endswith(":paper"):
+        darkest = {1.0: 63 / 64, 2.0: 62 / 64, 4.0: 60 / 64}
+        target = np.minimum(target, [darkest[d] for d in rows[:, 0]])
+    errors = np.abs(rows[:, 2] - target)
     for dist in (1.0, 2.0, 4.0):
         sel = rows[:, 0] == dist
         print(scheme, f"distance {dist}:", " ".join(f"{d:.3f}->{m:.3f}" for _, d, m in rows[sel]))
