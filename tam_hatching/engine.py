@@ -163,11 +163,14 @@ def mesh_key(obj: Any, settings: Any) -> tuple:
     return (obj.type, ptr, settings.uv_map, settings.modulation_uv_map)
 
 
-def collect_items(depsgraph: Any, cache: dict | None = None, key_fn: Any = None) -> list[DrawItem]:
+def collect_items(
+    depsgraph: Any, cache: dict | None = None, key_fn: Any = None, visible: Any = None
+) -> list[DrawItem]:
     """Every surface instance of the evaluated depsgraph.
 
     ``cache`` maps mesh keys (``key_fn(obj, settings)``, default ``mesh_key``: valid within one frame) to
     arrays; the viewport passes a persistent cache with name-based keys and drops entries on updates.
+    ``visible(original_object)`` filters objects that are not instances (the viewport's eye toggles).
     """
     cache = {} if cache is None else cache
     key_fn = key_fn or mesh_key
@@ -176,7 +179,9 @@ def collect_items(depsgraph: Any, cache: dict | None = None, key_fn: Any = None)
     items = []
     for inst in depsgraph.object_instances:
         obj = inst.object
-        if obj.type not in mesh_batches.MESHABLE:
+        if obj.type not in mesh_batches.MESHABLE or not inst.show_self:
+            continue
+        if visible is not None and not inst.is_instance and not visible(obj.original):
             continue
         s = _settings(obj)
         key = key_fn(obj, s)

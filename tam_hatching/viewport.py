@@ -65,7 +65,7 @@ def _state(engine: Any) -> ViewState:
     return state
 
 
-def update_state(state: ViewState, depsgraph: Any, first: bool = False) -> None:
+def update_state(state: ViewState, depsgraph: Any, first: bool = False, space: Any = None) -> None:
     """Bring the cached scene up to date with the depsgraph (geometry re-read only where it changed)."""
     if not first:
         changed: set[str] = set()
@@ -77,7 +77,14 @@ def update_state(state: ViewState, depsgraph: Any, first: bool = False) -> None:
                 changed.add(idb.name_full)
         if changed:
             state.invalidate(changed)
-    state.items = eng.collect_items(depsgraph, state.arrays, key_fn=view_key)
+    visible = None
+    if space is not None:
+        view_layer = depsgraph.view_layer
+
+        def visible(obj: Any) -> bool:
+            return obj.visible_get(view_layer=view_layer, viewport=space)
+
+    state.items = eng.collect_items(depsgraph, state.arrays, key_fn=view_key, visible=visible)
     live = {it.key for it in state.items}
     for key in [k for k in state.arrays if k not in live]:
         del state.arrays[key]
@@ -118,7 +125,7 @@ def region_view(rv3d: Any) -> eng.View:
 
 def view_update(engine: Any, context: Any, depsgraph: Any) -> None:
     state = _state(engine)
-    update_state(state, depsgraph, first=state.updates == 0)
+    update_state(state, depsgraph, first=state.updates == 0, space=getattr(context, "space_data", None))
 
 
 def view_draw(engine: Any, context: Any, depsgraph: Any) -> None:
@@ -127,7 +134,7 @@ def view_draw(engine: Any, context: Any, depsgraph: Any) -> None:
 
     state = _state(engine)
     if state.updates == 0:
-        update_state(state, depsgraph, first=True)
+        update_state(state, depsgraph, first=True, space=getattr(context, "space_data", None))
     region = context.region
     off = draw_view(state, depsgraph, region_view(context.region_data), region.width, region.height)
     gpu.state.blend_set("ALPHA_PREMULT")
