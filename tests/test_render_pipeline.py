@@ -29,7 +29,10 @@ res = {}
 for scheme in ("VOLUME", "THRESHOLD", "BLEND6"):
     ob.tam_hatching.scheme = scheme
     res[scheme] = render_png(f"{out}/suzanne_{scheme}.png")
-emit({"files": res, "version": bpy.app.version_string})
+ob.tam_hatching.scheme = "VOLUME"
+ob.tam_hatching.lighting = "VERTEX"
+gouraud = render_png(f"{out}/suzanne_vertex_lighting.png")
+emit({"files": res, "gouraud": gouraud, "version": bpy.app.version_string})
 '''
 
 
@@ -51,6 +54,10 @@ def test_suzanne_all_schemes(tmp_path, blender_user_dirs):
         images[scheme] = d
     assert not np.array_equal(images["VOLUME"], images["THRESHOLD"])
     assert not np.array_equal(images["VOLUME"], images["BLEND6"])
+    # Per-vertex (Gouraud) tone: a different image with about the same tone on a finely tessellated head.
+    gouraud = darkness(run.result["gouraud"])
+    assert not np.array_equal(gouraud, images["VOLUME"])
+    assert abs(gouraud.mean() - images["VOLUME"].mean()) < 0.03
 
 
 ANIMATION_SAVE = SCENE_PRELUDE + r'''
