@@ -11,12 +11,18 @@ sRGB curve.  With the scene's view transform set to 'Standard' (look None, expos
 display, dither 0) a saved 8-bit PNG holds exactly the values drawn: paper 255, ink 0, TAM greys as they
 are.  Other view transforms (AgX, Filmic) tone-map them, greying the paper.
 
-Python API (needs a GPU context: inside ``RenderEngine.render`` or after any Workbench/EEVEE render ran):
+Python API (drawing needs a GPU context: inside ``RenderEngine.render``, a viewport draw, or after any
+Workbench/EEVEE render ran in the process):
     render_image(depsgraph, width=None, height=None, camera=None) -> (H, W, 4) float32 display-referred
-        RGBA, row 0 at the bottom (what the engine writes, before the sRGB decode).
+        RGBA, row 0 at the bottom (what the engine writes, before the sRGB decode); premultiplied alpha
+        0 off the objects when the film is transparent.
     display_to_linear(rgba) -> the render-result pixels.
     resolve_tam(obj, scene) -> the Tam an object is drawn with (its own, or the scene's default style).
     default_tam(style, tones, size, levels, seed) -> the built-in TAM (cached per process and style).
+    collect_items(depsgraph) -> DrawItems (no GPU); camera_view(depsgraph, camera, w, h) -> View;
+    prepare_lights / make_scene_ubo / Drawer.draw_items / Drawer.draw_lines: the steps render_image and
+    the viewport (viewport.draw_view) share.
+Tone from lights: scene_tone.py.  Settings: properties.py (obj.tam_hatching, scene.tam_hatching).
 """
 
 from __future__ import annotations
