@@ -21,6 +21,7 @@ anything else restarts the measurement in small time slices on a timer, so the i
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import time
@@ -31,6 +32,7 @@ from typing import Any
 import bpy
 import numpy as np
 
+from .core import tamfile
 from .core.raster import Canvas, coverage
 from .core.replay import MAX_REPLAY_STROKES, replay
 from .core.strokes import Stroke
@@ -463,6 +465,7 @@ class BakeResult:
     targets: int  # tones asked for
     darkest: float  # darkness of the whole drawing at the finest level
     seconds: float
+    data: bytes = b""  # tamfile.to_bytes(tam), made in the worker so the main thread only stores it
 
 
 UNREACHED_MODES = ("STOP", "REACHED", "KEEP")
@@ -484,6 +487,7 @@ def bake_strokes(
     keep_fraction: float = 0.5,
     seed: int = 0,
     progress: Callable[[float], bool | None] | None = None,
+    name: str = "",
 ) -> BakeResult:
     """Replay strokes into a TAM (Webb et al. 2002, Section 4). Thread-safe: touches no bpy data.
 
@@ -515,7 +519,9 @@ def bake_strokes(
                             + ". Draw more strokes, or bake with Unreached Tones: Only Reached Tones")
         if unreached == "REACHED":
             tam = trim_tones(tam, k)
-    return BakeResult(tam, k, len(target), darkest, time.perf_counter() - t0)
+    tam = dataclasses.replace(tam, name=name)  # a copy: the kept replay stays as it was
+    data = tamfile.to_bytes(tam)
+    return BakeResult(tam, k, len(target), darkest, time.perf_counter() - t0, data)
 
 
 _LAST_BAKE: dict[str, Tam] = {}

@@ -334,10 +334,13 @@ class TAM_OT_bake_grease_pencil(_JobOperator, bpy.types.Operator):
     )
     bl_options = {"REGISTER", "UNDO"}
 
+    # SKIP_SAVE: not remembered from the last run, so that leaving them out means the preferences'.
     tones: IntProperty(name="Tones", default=DEFAULT_TONE_COUNT, min=1, max=MAX_TONES,  # type: ignore
+                       options={"SKIP_SAVE"},
                        description="Number of target tones, evenly spaced in darkness (default: preferences)")
     resolution: IntProperty(name="Resolution", default=DEFAULT_TAM_RESOLUTION, min=8, max=1024,  # type: ignore
-                            subtype="PIXEL", description="Finest level size, a power of two; the tile is "
+                            subtype="PIXEL", options={"SKIP_SAVE"},
+                            description="Finest level size, a power of two; the tile is "
                             "one unit, so a stroke of radius r is 2 r x resolution texels wide "
                             "(default: preferences)")
     levels: IntProperty(name="Levels", default=4, min=1, max=8,  # type: ignore[valid-type]
@@ -385,17 +388,18 @@ class TAM_OT_bake_grease_pencil(_JobOperator, bpy.types.Operator):
         self._sizes = sizes
         strokes, tones, unreached = prepared.strokes, self.tones, self.unreached
         compositing, keep, seed = self.compositing, self.keep_fraction, self.seed
+        name = self.tam_name or f"{canvas.name} TAM"
 
         def work(progress: Callable[[float], bool]) -> gpen.BakeResult:
-            return gpen.bake_strokes(strokes, tones, sizes, unreached, compositing, keep, seed, progress)
+            return gpen.bake_strokes(strokes, tones, sizes, unreached, compositing, keep, seed, progress,
+                                     name=name)
 
         return f"Baking {len(strokes):,} strokes", work
 
     def finish(self, context: Any, result: gpen.BakeResult) -> set[str]:
         canvas = bpy.data.objects.get(self._canvas_name)
         tam = result.tam
-        tam.name = self.tam_name or f"{self._canvas_name} TAM"
-        ng = tam_assets.new_tam(tam, tam.name)
+        ng = tam_assets.new_tam(tam, tam.name, result.data)
         if canvas is not None:
             canvas.tam_hatching.tam = ng
         objects = [o for o in (bpy.data.objects.get(n) for n in self._targets) if o is not None]
@@ -449,14 +453,15 @@ class TAM_OT_generate(_JobOperator, bpy.types.Operator):
     style: EnumProperty(name="Style", items=[(s, s.title(), f"The {s} stroke style") for s in STYLES],  # type: ignore
                         description="Stroke style")
     tones: IntProperty(name="Tones", default=DEFAULT_TONE_COUNT, min=1, max=MAX_TONES,  # type: ignore
-                       description="Number of tones (default: preferences)")
+                       options={"SKIP_SAVE"}, description="Number of tones (default: preferences)")
     resolution: IntProperty(name="Resolution", default=DEFAULT_TAM_RESOLUTION, min=8, max=1024,  # type: ignore
-                            subtype="PIXEL", description="Finest level size, a power of two (default: "
-                            "preferences)")
+                            subtype="PIXEL", options={"SKIP_SAVE"},
+                            description="Finest level size, a power of two (default: preferences)")
     levels: IntProperty(name="Levels", default=4, min=1, max=8,  # type: ignore[valid-type]
                         description="Resolution levels, each half the size of the one before")
     seed: IntProperty(name="Seed", default=1, min=0, description="Random seed")  # type: ignore[valid-type]
     candidates: IntProperty(name="Candidates", default=DEFAULT_CANDIDATES, min=1, max=1000,  # type: ignore
+                            options={"SKIP_SAVE"},
                             description="Random strokes tried for each stroke added (default: preferences)")
     palette: StringProperty(name="Palette", default="",  # type: ignore[valid-type]
                             description="Colour TAM: comma-separated #rrggbb colours from light to dark "
@@ -506,14 +511,18 @@ class TAM_OT_generate(_JobOperator, bpy.types.Operator):
         parse_palette(palette)
         self._targets = [o.name for o in _selected_targets(context)] if self.assign else []
 
+        name = self.tam_name or f"TAM {self.style.title()}"
+
         def work(progress: Callable[[float], bool]) -> Any:
-            return generate(progress=progress, **args)
+            tam = generate(progress=progress, **args)
+            tam.name = name
+            return tam, tam_assets.tamfile.to_bytes(tam)  # encoded here, off the main thread
 
         return f"Generating a {self.style} TAM", work
 
-    def finish(self, context: Any, tam: Any) -> set[str]:
-        tam.name = self.tam_name or f"TAM {self.style.title()}"
-        ng = tam_assets.new_tam(tam, tam.name)
+    def finish(self, context: Any, result: Any) -> set[str]:
+        tam, data = result
+        ng = tam_assets.new_tam(tam, tam.name, data)
         objects = [o for o in (bpy.data.objects.get(n) for n in self._targets) if o is not None]
         assigned = tam_assets.make_active(context, ng, objects)
         _report(self, "INFO", f"Generated {ng.name!r}: {len(tam.tones)} tones x "
@@ -535,9 +544,10 @@ class TAM_OT_add_builtin(_JobOperator, bpy.types.Operator):
 
     builtin: EnumProperty(name="TAM", items=BUILTIN_ITEMS, description="Which built-in TAM")  # type: ignore
     tones: IntProperty(name="Tones", default=DEFAULT_TONE_COUNT, min=1, max=MAX_TONES,  # type: ignore
-                       description="Number of tones (default: preferences)")
+                       options={"SKIP_SAVE"}, description="Number of tones (default: preferences)")
     resolution: IntProperty(name="Resolution", default=DEFAULT_TAM_RESOLUTION, min=8, max=1024,  # type: ignore
-                            subtype="PIXEL", description="Finest level size (default: preferences)")
+                            subtype="PIXEL", options={"SKIP_SAVE"},
+                            description="Finest level size (default: preferences)")
     levels: IntProperty(name="Levels", default=4, min=1, max=8,  # type: ignore[valid-type]
                         description="Resolution levels")
     assign: BoolProperty(name="Assign to Selected", default=True,  # type: ignore[valid-type]
@@ -560,7 +570,8 @@ class TAM_OT_add_builtin(_JobOperator, bpy.types.Operator):
         self._cached = tam_assets.builtin_path(name, tones, sizes, folder=folder).is_file()
 
         def work(progress: Callable[[float], bool]) -> Any:
-            return tam_assets.builtin_tam(name, tones, sizes, progress=progress, folder=folder)
+            tam = tam_assets.builtin_tam(name, tones, sizes, progress=progress, folder=folder)
+            return tam, tam_assets.tamfile.to_bytes(tam)
 
         return f"Generating the built-in {tam_assets.BUILTINS[name].label} TAM", work
 
@@ -570,11 +581,11 @@ class TAM_OT_add_builtin(_JobOperator, bpy.types.Operator):
             return self.execute(context)
         return super().invoke(context, event)
 
-    def finish(self, context: Any, tam: Any) -> set[str]:
+    def finish(self, context: Any, result: Any) -> set[str]:
+        tam, data = result
         label = tam_assets.BUILTINS[self.builtin].label
         name = f"TAM {label}"
         existing = tam_assets.find_tam(name)
-        data = tam_assets.tamfile.to_bytes(tam)
         if existing is not None and tam_assets.tam_bytes(existing) == data:
             ng = existing  # the same built-in is already in this file: reuse it
         else:

@@ -105,10 +105,11 @@ def write_tam(ng: Any, tam: Tam, data: bytes | None = None) -> Any:
     return ng
 
 
-def new_tam(tam: Tam, name: str) -> Any:
-    """A new carrier node group (Blender makes the name unique) holding `tam`."""
+def new_tam(tam: Tam, name: str, data: bytes | None = None) -> Any:
+    """A new carrier node group (Blender makes the name unique) holding `tam` (whose bytes `data` are, if
+    given: encoding a big TAM takes a while, so a worker thread can do it)."""
     ng = bpy.data.node_groups.new(name or "TAM", NODE_TREE_TYPE)
-    return write_tam(ng, tam)
+    return write_tam(ng, tam, data or None)
 
 
 def store_tam(tam: Tam, name: str) -> Any:

@@ -155,7 +155,7 @@ class TAM_PT_object(_ObjectPanel, bpy.types.Panel):
             row.label(text="Shows in renders with the TAM Hatching engine", icon="INFO")
         layout.template_ID(settings, "tam", open="tam.import_tam")
         row = layout.row(align=True)
-        row.operator_menu_enum("tam.add_builtin", "builtin", text="Built-in", icon="ADD")
+        row.menu("TAM_MT_builtin", text="Built-in", icon="ADD")
         row.operator("tam.assign_asset", text="From Asset", icon="ASSET_MANAGER")
         if settings.tam is None:
             scene = context.scene.tam_hatching if hasattr(context.scene, "tam_hatching") else None
