@@ -101,50 +101,11 @@ def volume_tones(vp: Any) -> list[np.ndarray]:
     return [slice_darkness(stack) for stack in vp.levels]
 
 
-def fill_empty_thresholds(level: np.ndarray, edges: np.ndarray | None = None, rounds: int = 4) -> np.ndarray:
-    """Give each empty transition (height 0) the position of its nearest non-empty neighbours in its bin.
-
-    The shader interpolates positions bilinearly before comparing them with the tone.  An empty bin's
-    position does not change the texel itself (its height is 0), but blended with a neighbour's real
-    transition it would pull that transition late and lighten the tone; Webb 2002 relies on blended
-    positions differing by at most a bin width.  Texels far from any transition get the bin's centre.
-    Evaluating at texel centres (``pack.evaluate_thresholds``) is unchanged.
-    """
-    x = np.concatenate([level[0], level[1][..., :3]], axis=-1).astype(np.float64)  # (s, s, 7)
-    h = np.concatenate([level[2], level[3][..., :3]], axis=-1)
-    valid = h > 0
-    filled = np.where(valid, x, 0.0)
-    weight = valid.astype(np.float64)
-    have = valid.copy()
-    for _ in range(rounds):
-        acc = np.zeros_like(filled)
-        cnt = np.zeros_like(weight)
-        for dy in (-1, 0, 1):
-            for dx in (-1, 0, 1):
-                acc += np.roll(filled * have, (dy, dx), axis=(0, 1))
-                cnt += np.roll(have.astype(np.float64), (dy, dx), axis=(0, 1))
-        grow = ~have & (cnt > 0)
-        filled = np.where(grow, acc / np.maximum(cnt, 1), filled)
-        have = have | grow
-    if edges is not None and len(edges) >= 8:
-        centre = 255.0 * (np.asarray(edges[:-1]) + np.asarray(edges[1:])) / 2.0
-    else:
-        centre = 255.0 * (np.arange(7) + 0.5) / 7.0
-    filled = np.where(have, filled, centre[None, None, :7])
-    out = level.copy()
-    fx = np.clip(np.rint(filled), 1, 255).astype(np.uint8)
-    fx = np.where(valid, x.astype(np.uint8), fx)
-    out[0] = fx[..., 0:4]
-    out[1][..., :3] = fx[..., 4:7]
-    return out
-
-
 def threshold_arrays(tp: Any) -> list[np.ndarray]:
     """Per level float32 (4, s + 2, s + 2, 4): the four RGBA threshold textures as array layers."""
-    edges = getattr(tp, "bin_edges", None)
     out = []
     for lv in tp.levels:
-        padded = wrap_pad(_flip_rows(fill_empty_thresholds(lv, edges), 1), 1, 2)
+        padded = wrap_pad(_flip_rows(lv, 1), 1, 2)
         out.append(np.ascontiguousarray(padded, dtype=np.float32) / np.float32(255.0))
     return out
 

@@ -52,14 +52,28 @@ def test_threshold_packing_layout_and_bins():
         assert tex.shape == (4, s, s, 4) and tex.dtype == np.uint8
         x = np.concatenate([tex[0], tex[1][..., :3]], axis=-1) / 255
         h = np.concatenate([tex[2], tex[3][..., :3]], axis=-1)
-        used = h > 0
-        # One transition per bin, lying in that bin.
+        # One transition per bin, lying in that bin. Empty bins too hold a position in the bin (borrowed
+        # from neighbours), so that the GPU's blend of positions never drags a real transition late.
         for b in range(7):
-            xb = x[..., b][used[..., b]]
-            assert ((xb >= edges[b] - 1 / 255) & (xb <= edges[b + 1] + 1 / 255)).all()
+            assert ((x[..., b] >= edges[b] - 1.5 / 255) & (x[..., b] <= edges[b + 1] + 1.5 / 255)).all()
         # Heights add up to the darkest image's darkness exactly (integer steps of 1/255).
         np.testing.assert_array_equal(h.sum(axis=-1), 255 - tam.images[lv][-1].astype(int))
         assert (tex[1][..., 3] == 255).all() and (tex[3][..., 3] == 255).all()  # mask channels
+
+
+def test_empty_bins_borrow_their_neighbours_positions():
+    tam = sample("hatch")
+    tex = pack.thresholds(tam).levels[0]
+    x = np.concatenate([tex[0], tex[1][..., :3]], axis=-1).astype(float)
+    h = np.concatenate([tex[2], tex[3][..., :3]], axis=-1)
+    b = 1
+    empty = h[..., b] == 0
+    assert empty.any() and (~empty).any()
+    # Where an empty texel touches a used one, it takes (about) the used neighbours' position.
+    up = np.roll(np.where(empty, np.nan, x[..., b]), 1, axis=0)
+    near = empty & ~np.isnan(up)
+    bin_width = 255 * (pack.bin_edges()[2] - pack.bin_edges()[1])
+    assert np.nanmean(np.abs(x[..., b][near] - up[near])) < 0.25 * bin_width
 
 
 def test_threshold_evaluator_is_exact_at_the_ends():

@@ -105,20 +105,3 @@ def test_volume_arrays_paper_slice_flip_and_wrap(small_tam):
     assert np.array_equal(inner, src[::-1])  # texture row 0 = bottom of the tile (v = 0)
     assert np.array_equal(vols[0][4, 0, 1:-1, 0], inner[-1])  # wrapped border
     assert np.array_equal(vols[0][4, 1:-1, 0, 0], inner[:, -1])
-
-
-def test_threshold_fill_keeps_texel_values_and_stays_in_bin(small_tam):
-    tp = pack.thresholds(small_tam)
-    for level in tp.levels:
-        filled = gpu_textures.fill_empty_thresholds(level, tp.bin_edges)
-        for tone in np.linspace(0.0, 1.0, 21):
-            assert np.array_equal(
-                pack.evaluate_thresholds(level, tone), pack.evaluate_thresholds(filled, tone)
-            )
-        h = np.concatenate([level[2], level[3][..., :3]], axis=-1)
-        x = np.concatenate([filled[0], filled[1][..., :3]], axis=-1).astype(float) / 255
-        edges = tp.bin_edges
-        for b in range(7):
-            empty = h[..., b] == 0
-            assert np.all(x[..., b][empty] >= edges[b] - 1.5 / 255)
-            assert np.all(x[..., b][empty] <= edges[b + 1] + 1.5 / 255)

@@ -20,7 +20,7 @@ from .tam import Tam
 LAYOUTS = ("full", "paper")
 MAX_BINS = 7
 BIN_POWER = 1.5  # > 1: bins narrow toward the dark end, where strokes crowd
-NO_TRANSITION = 255  # position of an empty bin (its height is 0)
+_FILL_ROUNDS = 4  # texels an empty bin's position is borrowed across
 
 
 def grey_stack(tam: Tam, level: int) -> np.ndarray:
@@ -108,7 +108,7 @@ def thresholds(tam: Tam, seed: int = 0, bins: int = MAX_BINS, power: float = BIN
         steps = np.diff(dark, axis=0, prepend=0)  # >= 0: TAM images nest
         if steps.min() < 0:
             raise ValueError(f"level {size}: a texel gets lighter toward darker tones (TAM does not nest)")
-        x = np.full((MAX_BINS, size, size), NO_TRANSITION, np.uint8)
+        x = np.zeros((MAX_BINS, size, size), np.uint8)
         h = np.zeros((MAX_BINS, size, size), np.uint8)
         for b in range(bins):
             cols = np.nonzero(col_bin == b)[0]
@@ -118,8 +118,9 @@ def thresholds(tam: Tam, seed: int = 0, bins: int = MAX_BINS, power: float = BIN
             total = cum[-1]
             u = rng.random((size, size)) * total
             pick = np.argmax(cum > u[None], axis=0)  # first column whose running height passes u
-            x[b] = np.where(total > 0, xq[cols][pick], NO_TRANSITION)
+            x[b] = np.where(total > 0, xq[cols][pick], 0)
             h[b] = total.astype(np.uint8)
+        x = _fill_empty_positions(x, h > 0, edges)
         full = np.full((size, size), 255, np.uint8)  # modulation and splotch masks: everywhere
         tex = np.stack(
             [
@@ -131,6 +132,32 @@ def thresholds(tam: Tam, seed: int = 0, bins: int = MAX_BINS, power: float = BIN
         )
         levels.append(tex)
     return ThresholdPack(levels, edges)
+
+
+def _fill_empty_positions(x: np.ndarray, valid: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """Give each empty bin (height 0) the mean position of its nearest non-empty neighbours in that bin.
+
+    The texel itself is unchanged (its height is 0), but the GPU blends positions bilinearly before the
+    comparison: blended with a neighbour's real transition, any stand-in far from it would pull that
+    transition late and lighten the tone. The paper counts on blended positions differing by at most a bin
+    width. Texels with no transition within reach get their bin's centre.
+    """
+    filled = np.where(valid, x, 0).astype(np.float64)
+    have = valid.copy()
+    for _ in range(_FILL_ROUNDS):
+        acc = np.zeros_like(filled)
+        cnt = np.zeros_like(filled)
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                acc += np.roll(filled * have, (dy, dx), axis=(1, 2))
+                cnt += np.roll(have, (dy, dx), axis=(1, 2))
+        grow = ~have & (cnt > 0)
+        filled = np.where(grow, acc / np.maximum(cnt, 1), filled)
+        have |= grow
+    centre = np.full(len(x), 255.0)  # bins beyond the bin count stay empty everywhere
+    centre[: len(edges) - 1] = 255.0 * (edges[:-1] + edges[1:]) / 2.0
+    filled = np.where(have, filled, centre[:, None, None])
+    return np.where(valid, x, np.clip(np.rint(filled), 1, 255)).astype(np.uint8)
 
 
 def evaluate_thresholds(level: np.ndarray, tone: float | np.ndarray) -> np.ndarray:
