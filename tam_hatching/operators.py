@@ -182,7 +182,7 @@ class _JobOperator:
             job.cancel()
             self._status(context)
             return {"RUNNING_MODAL"}
-        if event.type != "TIMER" or event.timer is not self._timer:
+        if event.type != "TIMER":  # (any timer: polling a finished job early is harmless)
             return {"PASS_THROUGH"}
         if not job.done:
             context.window_manager.progress_update(int(job.progress * 1000))
@@ -701,6 +701,11 @@ class TAM_OT_import_tam(bpy.types.Operator, ImportHelper):
     @classmethod
     def poll(cls, context: Any) -> bool:
         return context.scene is not None
+
+    def invoke(self, context: Any, event: Any) -> set[str]:
+        if self.directory and any(f.name for f in self.files):  # dropped on the window: no file browser
+            return self.execute(context)
+        return ImportHelper.invoke(self, context, event)
 
     def _paths(self) -> list[Path]:
         names = [f.name for f in self.files if f.name]
