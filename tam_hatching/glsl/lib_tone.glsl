@@ -96,3 +96,34 @@ float modulation_at(vec2 muv)
   float lum = dot(c, vec3(0.2126, 0.7152, 0.0722));
   return mix(1.0, lum, obj.modulation.x);
 }
+
+/* One sampler per level (sampler3D for the volume, 2D arrays otherwise): the same lookup either way. */
+vec4 fetch_level(int l, vec3 q)
+{
+#if N_LEVELS > 0
+  if (l == 0) return textureLod(tam0, q, 0.0);
+#endif
+#if N_LEVELS > 1
+  if (l == 1) return textureLod(tam1, q, 0.0);
+#endif
+#if N_LEVELS > 2
+  if (l == 2) return textureLod(tam2, q, 0.0);
+#endif
+#if N_LEVELS > 3
+  if (l == 3) return textureLod(tam3, q, 0.0);
+#endif
+#if N_LEVELS > 4
+  if (l == 4) return textureLod(tam4, q, 0.0);
+#endif
+#if N_LEVELS > 5
+  if (l == 5) return textureLod(tam5, q, 0.0);
+#endif
+  return vec4(1.0);
+}
+
+/* Tiles carry a one-texel wrapped border, so clamp-to-edge filtering still wraps. */
+vec2 tile_coord(int l, vec2 t)
+{
+  float s = l < 4 ? obj.level_size_a[l] : obj.level_size_b[l - 4];
+  return (t * s + 1.0) / (s + 2.0);
+}
