@@ -123,6 +123,13 @@ def main(argv: list[str]) -> int:
         bpy.ops.render.render(write_still=True)
         shots.append(np.asarray(Image.open(path).convert("RGB")))
         path.unlink()
+    # Crop to the models, as the paper's Figure 4 shows them close up.
+    ink = np.any(np.stack(shots) < 250, axis=(0, 3))
+    rows, cols = np.nonzero(ink.any(axis=1))[0], np.nonzero(ink.any(axis=0))[0]
+    if len(rows) and len(cols):
+        y0, y1 = max(rows[0] - 12, 0), min(rows[-1] + 13, ink.shape[0])
+        x0, x1 = max(cols[0] - 12, 0), min(cols[-1] + 13, ink.shape[1])
+        shots = [img[y0:y1, x0:x1] for img in shots]
     still = out / "schemes.png"
     Image.fromarray(side_by_side(shots, [label for _s, label in SCHEMES])).save(still)
     print(f"schemes side by side (frame {mid}): {still}")
