@@ -1,7 +1,8 @@
 """Render cost of the TAM engine against Workbench and EEVEE on the same scene (figures printed only).
 
 Suzanne of the demo (subdivision level 2, about 15.7k triangles) at 512x512 and 1024x1024, and at
-level 4 (about 250k triangles); then GPU texture memory per scheme against the paper's figures.
+level 4 (about 250k triangles); then GPU texture memory per scheme against the paper's figures; then
+the viewport's cost per redraw (Rendered mode and the Solid-mode preview) without pixel read-back.
 """
 
 from __future__ import annotations
@@ -14,6 +15,77 @@ import time
 from _blender import enable_addon
 
 REPEATS = 3
+REDRAWS = 20
+
+
+def _finish(off) -> None:
+    """Wait for the queued draws: gpu.state has no finish/flush, but reading pixels back is synchronous
+    (glReadPixels waits for the draws into that framebuffer), and one pixel costs next to nothing."""
+    import gpu
+
+    with off.bind():
+        gpu.state.active_framebuffer_get().read_color(0, 0, 1, 1, 4, 0, "UBYTE")
+
+
+def _time_redraws(prepare, draw) -> tuple[float, float]:
+    """(cold first draw, mean warm redraw) in ms.  ``prepare()`` builds the cache, outside any bound
+    framebuffer (as Blender's view_update / our depsgraph handler do); ``draw()`` is one redraw and
+    returns the GPUOffScreen it drew into."""
+    t0 = time.perf_counter()
+    prepare()
+    _finish(draw())
+    cold = time.perf_counter() - t0
+    _finish(draw())  # warm-up
+    t0 = time.perf_counter()
+    for _ in range(REDRAWS):
+        off = draw()
+    _finish(off)  # once, after the loop: the loop itself reads nothing back
+    return cold * 1e3, (time.perf_counter() - t0) / REDRAWS * 1e3
+
+
+def _viewport_figures(bpy, scene, suzanne) -> None:
+    import gpu
+
+    from tam_hatching import engine, gpu_textures, properties, viewport, viewport_preview
+
+    size = 512
+    suzanne.modifiers["Subdivision"].levels = suzanne.modifiers["Subdivision"].render_levels = 2
+    scene.render.resolution_x = scene.render.resolution_y = size
+    dg = bpy.context.evaluated_depsgraph_get()
+    view = engine.camera_view(dg, scene.camera, size, size)
+    print(f"\nViewport, Suzanne 15.7k tris, {size}x{size}: ms per redraw without read-back "
+          f"(mean of {REDRAWS} after one warm-up)")
+    print("  cold = first draw of a new cache: mesh arrays, batches, shadow map, TAM textures "
+          "(shaders already compiled by the renders above)")
+
+    gpu_textures.clear_cache()
+    state = viewport.ViewState()
+    cold, warm = _time_redraws(lambda: viewport.update_state(state, dg, first=True),
+                               lambda: viewport.draw_view(state, dg, view, size, size))
+    state.free()
+    print(f"  {'Rendered mode (draw_view)':34s}{warm:8.1f} ms   cold {cold:8.1f} ms")
+
+    # The Solid-mode preview draws objects with a TAM of their own: give Suzanne the scene's default one.
+    s = scene.tam_hatching
+    tam = engine.default_tam(s.default_style, s.default_tones, s.default_size, s.default_levels,
+                             s.default_seed)
+    suzanne.tam_hatching.tam = properties.store_tam(tam, "Bench TAM")
+    dg = bpy.context.evaluated_depsgraph_get()
+    gpu_textures.clear_cache()
+    preview = viewport_preview.PreviewState()
+    target = gpu.types.GPUOffScreen(size, size)  # stands in for Blender's overlay framebuffer
+
+    def solid():
+        with target.bind():
+            gpu.state.active_framebuffer_get().clear(color=(1.0, 1.0, 1.0, 1.0), depth=1.0)
+            viewport_preview.draw_preview(preview, dg, view.view, view.proj, size, size)
+        return target
+
+    cold, warm = _time_redraws(lambda: viewport_preview.refresh(preview, dg), solid)
+    preview.cache.free()
+    target.free()
+    print(f"  {'Solid preview (draw_preview)':34s}{warm:8.1f} ms   cold {cold:8.1f} ms "
+          "(clears the target; cold decodes the TAM carrier)")
 
 
 def _time_engine(bpy, scene, engine: str) -> float:
@@ -64,6 +136,8 @@ def main() -> int:
     print(f"  paper (2002): volume {p['volume'] / 1e6:.1f} MB "
           f"({p['volume with alpha'] / 1e6:.1f} with alpha), "
           f"thresholds {p['thresholds'] / 1e6:.1f} MB, six-tone {p['six-tone'] / 1e6:.1f} MB")
+
+    _viewport_figures(bpy, scene, suzanne)
     return 0
 
 

@@ -227,6 +227,8 @@ class TAM_SceneSettings(bpy.types.PropertyGroup):
         max=1.0,
         default=(0.0, 0.0, 0.0),
     )
+    use_solid_preview: BoolProperty(update=_tag, name="Solid Preview", default=True,
+                                    description="Solid/Material Preview: hatch objects with their own TAM")
 
 
 # Registered through registration.py (CLASSES, POINTER_PROPERTIES): obj.tam_hatching, scene.tam_hatching.

@@ -25,7 +25,7 @@ from collections.abc import Callable
 import bpy
 from bpy.props import PointerProperty
 
-from . import engine, grease_pencil, operators, preferences, properties, ui
+from . import engine, grease_pencil, operators, preferences, properties, ui, viewport_preview
 
 logger = logging.getLogger(__name__)
 
@@ -57,6 +57,7 @@ HANDLERS: list[tuple[str, Callable[..., None]]] = [
 HOOKS: list[tuple[Callable[[], None], Callable[[], None]]] = [
     (engine.register_hook, engine.unregister_hook),
     (ui.add_menus, ui.remove_menus),
+    (viewport_preview.register_hook, viewport_preview.unregister_hook),
 ]
 
 # Teardowns of the hooks whose setup ran, so unregister() undoes only what happened.
