@@ -205,6 +205,8 @@ first = hatching(120, seed=21, radius=0.02)
 draw(canvas, first)
 canvas.data.update_tag()
 bpy.context.view_layer.update()
+# Blender 4.5 as a module hangs at exit with a handler of this script still registered: remove it.
+bpy.app.handlers.depsgraph_update_post.remove(probe)
 res = {"handler_saw": seen[-1] if seen else None}
 a = gpen.update_readout(canvas, 64)
 res["first"] = [a.measured, a.darkness]
