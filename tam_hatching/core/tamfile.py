@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import zipfile
 import zlib
 from pathlib import Path
@@ -122,7 +123,7 @@ def save(tam: Tam, path: str | Path) -> Path:
     """Write atomically: a failed write never leaves a half file where a good one was."""
     path = Path(path)
     data = to_bytes(tam)
-    tmp = path.with_name(path.name + ".part")
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.part")  # per process: two writers never share one
     tmp.write_bytes(data)
     tmp.replace(path)
     return path
