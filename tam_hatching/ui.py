@@ -24,8 +24,8 @@ CATEGORY = "TAM"
 
 
 def _prop(layout: Any, data: Any, name: str, **kwargs: Any) -> None:
-    """Draw a setting if it exists (properties.py's owner may still be adding or renaming them)."""
-    if data is not None and name in data.bl_rna.properties:
+    """Draw a setting of data that may be absent (no active object, say)."""
+    if data is not None:
         layout.prop(data, name, **kwargs)
 
 
@@ -242,6 +242,7 @@ class TAM_PT_render(_RenderPanel, bpy.types.Panel):
         _prop(col, s, "ink_color")
         _prop(col, s, "light_scale")
         _prop(col, s, "supersample")
+        _prop(col, s, "use_solid_preview")
         col = layout.column(heading="Objects Without a TAM")
         for name in ("default_style", "default_tones", "default_size", "default_levels", "default_seed"):
             _prop(col, s, name)
