@@ -109,7 +109,10 @@ def main() -> int:
     mod = suzanne.modifiers.new("Subdivision", "SUBSURF")
     mod.levels = mod.render_levels = 2
     bpy.ops.object.shade_smooth()
-    bpy.ops.object.uv_texture_add() if not suzanne.data.uv_layers else None
+    # Box projection from object coordinates: one stroke direction over the head, where Suzanne's UV
+    # islands would each stretch and turn the strokes their own way.
+    while suzanne.data.uv_layers:
+        suzanne.data.uv_layers.remove(suzanne.data.uv_layers[0])
     for o in bpy.context.view_layer.objects:
         o.select_set(False)
     suzanne.select_set(True)
@@ -120,10 +123,8 @@ def main() -> int:
     ng = canvas.tam_hatching.tam
     tam = tam_assets.tam_from_block(ng)
     settings = suzanne.tam_hatching
-    # Small tiles: strokes a fraction of the head long, as a pen would draw at this size.
-    for name, value in (("stroke_scale", 6.0), ("ambient", 0.08)):
-        if hasattr(settings, name):
-            setattr(settings, name, value)
+    # Three tiles per object unit: strokes a fraction of the head long, as a pen would draw at this size.
+    settings.stroke_scale, settings.ambient = 3.0, 0.08
     step("export .tam", lambda: bpy.ops.tam.export(filepath=str(out / "drawn.tam")))
     images.save_sheet(tam, out / "sheet.png")
     _tiles(tam, out / "tiles.png")
