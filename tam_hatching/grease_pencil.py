@@ -34,7 +34,7 @@ import numpy as np
 
 from .core import tamfile
 from .core.raster import Canvas, coverage
-from .core.replay import MAX_REPLAY_STROKES, replay
+from .core.replay import DEFAULT_COLOR_KEEP, MAX_REPLAY_STROKES, replay
 from .core.strokes import Stroke
 from .core.tam import Tam, check_tones, tone_tolerance
 
@@ -484,7 +484,7 @@ def bake_strokes(
     sizes: Sequence[int],
     unreached: str = "STOP",
     compositing: str = "ink",
-    keep_fraction: float = 0.5,
+    keep_fraction: float = DEFAULT_COLOR_KEEP,
     seed: int = 0,
     progress: Callable[[float], bool | None] | None = None,
     name: str = "",

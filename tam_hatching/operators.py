@@ -36,6 +36,7 @@ from . import grease_pencil as gpen
 from . import tam_assets
 from .core import images as tam_images
 from .core.generate import DEFAULT_CANDIDATES, Cancelled, generate
+from .core.replay import DEFAULT_COLOR_KEEP
 from .core.styles import STYLES
 from .core.tam import MAX_TONES
 from .preferences import DEFAULT_CANDIDATE_COUNT, DEFAULT_TAM_RESOLUTION, DEFAULT_TONE_COUNT, get_preferences
@@ -349,7 +350,7 @@ class TAM_OT_bake_grease_pencil(_JobOperator, bpy.types.Operator):
                             description="What to do when the drawing does not reach the darkest target tone")
     compositing: EnumProperty(name="Compositing", items=COMPOSITING_ITEMS, default="ink",  # type: ignore
                               description="How overlapping strokes combine")
-    keep_fraction: FloatProperty(name="Colour Keep", default=0.6, min=0.01, max=1.0,  # type: ignore
+    keep_fraction: FloatProperty(name="Colour Keep", default=DEFAULT_COLOR_KEEP, min=0.01, max=1.0,  # type: ignore
                                  description="Colour TAMs: fraction of strokes kept at each coarser level "
                                  "before its prefix is taken, so the hue stays on its path")
     seed: IntProperty(name="Seed", default=0, min=0,  # type: ignore[valid-type]

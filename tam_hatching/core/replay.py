@@ -20,7 +20,9 @@ from .strokes import Stroke, StrokeArrays
 from .tam import Tam, check_sizes, check_tones, darkness
 
 MAX_REPLAY_STROKES = 50_000
-DEFAULT_COLOR_KEEP = 0.5
+# Kept at each coarser level before the prefix: at 0.5 coarse colour levels ran short of their darkest
+# tones (half of every hue gone); 0.6 reaches them and still keeps the hue on its path.
+DEFAULT_COLOR_KEEP = 0.6
 
 
 def replay(
