@@ -896,12 +896,8 @@ class TAM_OT_assign_asset(bpy.types.Operator):
         return ng, "Linked" if method == "LINK" else "Appended"
 
 
-class TAM_OT_mark_asset(bpy.types.Operator):
-    bl_idname = "tam.mark_asset"
-    bl_label = "Mark TAM as Asset"
-    bl_description = ("Mark the active TAM as an asset, with a tone ramp preview, a description and tags, "
-                      "so it shows in the Asset Browser once this file is saved in an asset library")
-    bl_options = {"REGISTER", "UNDO"}
+class _OnNamedTam:
+    """Operators on one TAM: the one named, else the active one."""
 
     tam_name: StringProperty(name="TAM", default="",  # type: ignore[valid-type]
                              description="Name of the TAM (default: the active one)")
@@ -909,6 +905,14 @@ class TAM_OT_mark_asset(bpy.types.Operator):
     @classmethod
     def poll(cls, context: Any) -> bool:
         return _poll_has_tam(cls, context)
+
+
+class TAM_OT_mark_asset(_OnNamedTam, bpy.types.Operator):
+    bl_idname = "tam.mark_asset"
+    bl_label = "Mark TAM as Asset"
+    bl_description = ("Mark the active TAM as an asset, with a tone ramp preview, a description and tags, "
+                      "so it shows in the Asset Browser once this file is saved in an asset library")
+    bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context: Any) -> set[str]:
         try:
@@ -923,18 +927,11 @@ class TAM_OT_mark_asset(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class TAM_OT_update_preview(bpy.types.Operator):
+class TAM_OT_update_preview(_OnNamedTam, bpy.types.Operator):
     bl_idname = "tam.update_preview"
     bl_label = "Update Preview"
     bl_description = "Render the active TAM's tone ramp into its preview (the Asset Browser thumbnail)"
     bl_options = {"REGISTER", "UNDO"}
-
-    tam_name: StringProperty(name="TAM", default="",  # type: ignore[valid-type]
-                             description="Name of the TAM (default: the active one)")
-
-    @classmethod
-    def poll(cls, context: Any) -> bool:
-        return _poll_has_tam(cls, context)
 
     def execute(self, context: Any) -> set[str]:
         try:
@@ -949,19 +946,12 @@ class TAM_OT_update_preview(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class TAM_OT_show_sheet(bpy.types.Operator):
+class TAM_OT_show_sheet(_OnNamedTam, bpy.types.Operator):
     bl_idname = "tam.show_sheet"
     bl_label = "Show Sheet"
     bl_description = ("Put the active TAM's contact sheet (tones across, levels down) into an image, shown "
                       "in an Image Editor if one is open")
     bl_options = {"REGISTER", "UNDO"}
-
-    tam_name: StringProperty(name="TAM", default="",  # type: ignore[valid-type]
-                             description="Name of the TAM (default: the active one)")
-
-    @classmethod
-    def poll(cls, context: Any) -> bool:
-        return _poll_has_tam(cls, context)
 
     def execute(self, context: Any) -> set[str]:
         try:
