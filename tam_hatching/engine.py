@@ -191,14 +191,20 @@ def collect_items(
             continue
         s = _settings(obj)
         key = key_fn(obj, s)
-        arrays = cache.get(key)
-        if arrays is None or (with_edges and arrays.edges is None and not arrays.empty):
-            arrays = mesh_batches.object_arrays(obj, s.uv_map, s.modulation_uv_map, with_edges)
-            cache[key] = arrays
+        arrays = cached_arrays(cache, key, obj, s, with_edges)
         if arrays is None or arrays.empty:
             continue
         items.append(make_item(obj, inst.matrix_world, arrays, key, scene))
     return items
+
+
+def cached_arrays(cache: dict, key: Any, obj: Any, s: Any, with_edges: bool) -> Any:
+    """An object's mesh arrays from the cache, read again when missing or lacking the edges asked for."""
+    arrays = cache.get(key)
+    if arrays is None or (with_edges and arrays.edges is None and not arrays.empty):
+        arrays = mesh_batches.object_arrays(obj, s.uv_map, s.modulation_uv_map, with_edges)
+        cache[key] = arrays
+    return arrays
 
 
 def world_bounds(items: Iterable[DrawItem]) -> tuple[np.ndarray, np.ndarray] | None:

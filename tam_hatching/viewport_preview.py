@@ -116,10 +116,7 @@ def collect(depsgraph: Any, arrays: dict) -> tuple[list[eng.DrawItem], list[Any]
         settings = obj.tam_hatching
         key = viewport.view_key(obj, settings)
         edges = with_edges and own
-        cached = arrays.get(key)
-        if cached is None or (edges and cached.edges is None and not cached.empty):
-            cached = mesh_batches.object_arrays(obj, settings.uv_map, settings.modulation_uv_map, edges)
-            arrays[key] = cached
+        cached = eng.cached_arrays(arrays, key, obj, settings, edges)
         if cached is None or cached.empty:
             continue
         if own:
