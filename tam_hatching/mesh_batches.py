@@ -118,7 +118,8 @@ def _empty() -> MeshArrays:
     return MeshArrays(z3, z3, z2, z2, np.zeros((0, 3), np.uint32), False)
 
 
-def _uv_layer(mesh: Any, name: str) -> Any | None:
+def uv_layer(mesh: Any, name: str) -> Any | None:
+    """The UV map strokes follow: the one named, else the active render map; None means box projection."""
     layers = mesh.uv_layers
     if len(layers) == 0:
         return None
@@ -155,10 +156,10 @@ def mesh_arrays(
     tris = np.empty(n_tri * 3, np.int32)
     mesh.loop_triangles.foreach_get("loops", tris)
 
-    layer = _uv_layer(mesh, uv_map)
+    layer = uv_layer(mesh, uv_map)
     has_uv = layer is not None
     uvs = _corner_uvs(layer, n_corner) if has_uv else np.zeros((n_corner, 2), np.float32)
-    mlayer = _uv_layer(mesh, modulation_uv_map) if modulation_uv_map else layer
+    mlayer = uv_layer(mesh, modulation_uv_map) if modulation_uv_map else layer
     muvs = uvs if mlayer is None or mlayer == layer else _corner_uvs(mlayer, n_corner)
     return MeshArrays(
         np.ascontiguousarray(positions),

@@ -15,7 +15,7 @@ import bpy.utils.previews
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
 from . import grease_pencil as gpen
-from . import operators, tam_assets
+from . import mesh_batches, operators, tam_assets
 from .core.styles import STYLES
 from .core.tam import MAX_TONES
 
@@ -168,8 +168,13 @@ class TAM_PT_object(_ObjectPanel, bpy.types.Panel):
         if getattr(settings, "scheme", "") == "VOLUME":
             _prop(col, settings, "volume_layout")
         mesh = context.object.data if context.object.type == "MESH" else None
-        if mesh is not None and "uv_map" in settings.bl_rna.properties:
+        if mesh is not None:
             col.prop_search(settings, "uv_map", mesh, "uv_layers", icon="GROUP_UVS")
+            layer = mesh_batches.uv_layer(mesh, settings.uv_map)
+            if layer is None:
+                col.label(text="No UV map: box projection from object coordinates", icon="INFO")
+            elif settings.uv_map and layer.name != settings.uv_map:
+                col.label(text=f"No UV map '{settings.uv_map}': using '{layer.name}'", icon="ERROR")
         else:
             _prop(col, settings, "uv_map")
         _prop(col, settings, "stroke_scale")
@@ -243,6 +248,8 @@ class TAM_PT_render(_RenderPanel, bpy.types.Panel):
         _prop(col, s, "light_scale")
         _prop(col, s, "supersample")
         _prop(col, s, "use_solid_preview")
+        if not any(ob.type == "LIGHT" and ob.visible_get() for ob in context.view_layer.objects):
+            layout.label(text="No lights: a headlight from the camera lights the scene", icon="LIGHT_SUN")
         col = layout.column(heading="Objects Without a TAM")
         for name in ("default_style", "default_tones", "default_size", "default_levels", "default_seed"):
             _prop(col, s, name)
