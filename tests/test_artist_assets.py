@@ -140,6 +140,7 @@ res = {"cache": str(tam_assets.cache_dir())}
 t0 = time.perf_counter()
 bpy.ops.tam.add_builtin(builtin="color_stipple", tones=4, resolution=32, levels=1)
 res["first_seconds"] = time.perf_counter() - t0
+res["first_report"] = operators.REPORTS[-1][1]
 ng = tam_assets.active_tam(bpy.context)
 res["name"], res["info"] = ng.name, tam_assets.info(ng)
 res["files"] = sorted(p.name for p in tam_assets.cache_dir().glob("*.tam"))
@@ -166,7 +167,7 @@ def test_builtin_tams_are_cached_in_the_user_folder(blender_user_dirs: UserDirs)
     again = run_bpy(BUILTINS, user_dirs=blender_user_dirs).result
     assert again["files"] == first["files"]
     assert again["info"] == first["info"]
-    assert again["first_seconds"] < max(first["first_seconds"], 0.5)
+    assert "from the cache" in again["first_report"] and "from the cache" not in first["first_report"]
     repo_tams = list((Path(__file__).resolve().parent.parent / "tam_hatching").rglob("*.tam"))
     assert repo_tams == []
     assert np.isfinite(again["second_seconds"])
