@@ -37,9 +37,12 @@ from . import tam_assets
 from .core import images as tam_images
 from .core.generate import DEFAULT_CANDIDATES, Cancelled, generate
 from .core.replay import DEFAULT_COLOR_KEEP
-from .core.styles import STYLES
+from .core.styles import PRESETS, STYLES
 from .core.tam import MAX_TONES
 from .preferences import DEFAULT_CANDIDATE_COUNT, DEFAULT_TAM_RESOLUTION, DEFAULT_TONE_COUNT, get_preferences
+
+# The custom-stroke fields start from the default style's own values.
+_HATCH = PRESETS["hatch"]
 
 # Every report of this add-on's operators, newest last: scripts (and tests) can read what happened.
 REPORTS: list[tuple[str, str]] = []
@@ -469,15 +472,15 @@ class TAM_OT_generate(_JobOperator, bpy.types.Operator):
                             "tones (empty: grey)")
     custom_strokes: BoolProperty(name="Custom Strokes", default=False,  # type: ignore[valid-type]
                                  description="Override the style's stroke length, width and direction")
-    length_min: FloatProperty(name="Length Min", default=0.2, min=0.0, max=4.0,  # type: ignore
+    length_min: FloatProperty(name="Length Min", default=_HATCH.length[0], min=0.0, max=4.0,  # type: ignore
                               description="Shortest stroke, in tiles")
-    length_max: FloatProperty(name="Length Max", default=0.4, min=0.0, max=4.0,  # type: ignore
+    length_max: FloatProperty(name="Length Max", default=_HATCH.length[1], min=0.0, max=4.0,  # type: ignore
                               description="Longest stroke, in tiles")
-    width: FloatProperty(name="Width", default=1.5, min=0.1, max=32.0,  # type: ignore[valid-type]
+    width: FloatProperty(name="Width", default=_HATCH.width, min=0.1, max=32.0,  # type: ignore[valid-type]
                          description="Stroke width in texels (the same at every level)")
-    angle: FloatProperty(name="Angle", default=math.radians(45.0), subtype="ANGLE",  # type: ignore
+    angle: FloatProperty(name="Angle", default=math.radians(_HATCH.angle), subtype="ANGLE",  # type: ignore
                          description="Stroke direction, from the tile's u axis")
-    angle_jitter: FloatProperty(name="Angle Jitter", default=math.radians(6.0), min=0.0,  # type: ignore
+    angle_jitter: FloatProperty(name="Angle Jitter", default=math.radians(_HATCH.angle_jitter), min=0.0,  # type: ignore
                                 subtype="ANGLE", description="Standard deviation of the direction")
     tam_name: StringProperty(name="Name", default="",  # type: ignore[valid-type]
                              description="Name of the new TAM (default: the style)")

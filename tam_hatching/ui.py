@@ -8,6 +8,7 @@ properties are not saved, which suits what is only the next button press's setti
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import bpy
@@ -16,8 +17,11 @@ from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, St
 
 from . import grease_pencil as gpen
 from . import mesh_batches, operators, tam_assets
-from .core.styles import STYLES
+from .core.styles import PRESETS, STYLES
 from .core.tam import MAX_TONES
+
+# The custom-stroke fields start from the default style's own values.
+_HATCH = PRESETS["hatch"]
 
 ENGINE_ID = "TAM_HATCHING"
 CATEGORY = "TAM"
@@ -65,15 +69,15 @@ class TAM_WindowSettings(bpy.types.PropertyGroup):
                                 description="Colour TAM: #rrggbb colours from light to dark, comma-separated")
     gen_custom_strokes: BoolProperty(name="Custom Strokes", default=False,  # type: ignore[valid-type]
                                      description="Override the style's stroke length, width and direction")
-    gen_length_min: FloatProperty(name="Length Min", default=0.2, min=0.0, max=4.0,  # type: ignore
+    gen_length_min: FloatProperty(name="Length Min", default=_HATCH.length[0], min=0.0, max=4.0,  # type: ignore
                                   description="Shortest stroke, in tiles")
-    gen_length_max: FloatProperty(name="Length Max", default=0.4, min=0.0, max=4.0,  # type: ignore
+    gen_length_max: FloatProperty(name="Length Max", default=_HATCH.length[1], min=0.0, max=4.0,  # type: ignore
                                   description="Longest stroke, in tiles")
-    gen_width: FloatProperty(name="Width", default=1.5, min=0.1, max=32.0,  # type: ignore[valid-type]
+    gen_width: FloatProperty(name="Width", default=_HATCH.width, min=0.1, max=32.0,  # type: ignore[valid-type]
                              description="Stroke width in texels")
-    gen_angle: FloatProperty(name="Angle", default=0.785398, subtype="ANGLE",  # type: ignore[valid-type]
+    gen_angle: FloatProperty(name="Angle", default=math.radians(_HATCH.angle), subtype="ANGLE",  # type: ignore[valid-type]
                              description="Stroke direction")
-    gen_angle_jitter: FloatProperty(name="Angle Jitter", default=0.10472, min=0.0,  # type: ignore
+    gen_angle_jitter: FloatProperty(name="Angle Jitter", default=math.radians(_HATCH.angle_jitter), min=0.0,  # type: ignore
                                     subtype="ANGLE", description="Standard deviation of the direction")
     builtin: EnumProperty(name="Built-in", items=operators.BUILTIN_ITEMS,  # type: ignore[valid-type]
                           description="Built-in TAM to add")
