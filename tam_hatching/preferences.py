@@ -5,15 +5,18 @@ from __future__ import annotations
 import bpy
 from bpy.props import IntProperty
 
+from .core.generate import DEFAULT_CANDIDATES, DEFAULT_SIZES, MAX_CANDIDATES
+from .core.tam import MAX_SIZE, MAX_TONES, MIN_SIZE
+
 # Blender finds an add-on's preferences by the add-on's module name. This file sits directly in
 # the top-level package, so __package__ is exactly that: "tam_hatching" from a checkout,
 # "bl_ext.<repo>.tam_hatching" as an installed extension.
 ADDON_PACKAGE: str = __package__ or __name__.rpartition(".")[0]
 
-# Webb et al. generate TAMs at 256x256 for the finest level; the counts are this project's defaults.
-DEFAULT_TAM_RESOLUTION = 256
+# The core's defaults, so a TAM made from the interface equals one made by `scripts/tam generate`.
+DEFAULT_TAM_RESOLUTION = DEFAULT_SIZES[0]
 DEFAULT_TONE_COUNT = 64
-DEFAULT_CANDIDATE_COUNT = 24
+DEFAULT_CANDIDATE_COUNT = DEFAULT_CANDIDATES
 
 
 class TAM_AddonPreferences(bpy.types.AddonPreferences):
@@ -24,16 +27,16 @@ class TAM_AddonPreferences(bpy.types.AddonPreferences):
         description="Width and height in pixels of the finest image of a new tonal art map "
         "(coarser mip levels halve it)",
         default=DEFAULT_TAM_RESOLUTION,
-        min=16,
-        max=4096,
+        min=MIN_SIZE,
+        max=MAX_SIZE,
         subtype="PIXEL",
     )
     tone_count: IntProperty(  # type: ignore[valid-type]
         name="Tones",
         description="Number of tone levels, light to dark, in a new tonal art map",
         default=DEFAULT_TONE_COUNT,
-        min=2,
-        max=256,
+        min=1,
+        max=MAX_TONES,
     )
     candidate_count: IntProperty(  # type: ignore[valid-type]
         name="Candidate Strokes",
@@ -42,7 +45,7 @@ class TAM_AddonPreferences(bpy.types.AddonPreferences):
         default=DEFAULT_CANDIDATE_COUNT,
         min=1,
         soft_max=100,
-        max=1000,
+        max=MAX_CANDIDATES,
     )
 
     def draw(self, context: bpy.types.Context) -> None:
