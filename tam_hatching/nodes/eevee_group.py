@@ -65,9 +65,11 @@ OUTPUTS = (("Shader", "NodeSocketShader"), ("Color", "NodeSocketColor"), ("Darkn
 # Driver of the pixel footprint: world units per pixel at view depth 1 (perspective) or per pixel (ortho).
 # Sensor fit AUTO = 0, HORIZONTAL = 1, VERTICAL = 2; camera type ORTHO = 1. Simple expressions only, so it
 # runs without Python script execution.
+# The floors keep a scene without a camera (every variable reads 0) from a division by zero on every
+# frame: the footprint is then 0, as footprint() says.
 FOOTPRINT_EXPR = (
-    "(os if ty == 1 else (sh if fit == 2 else sw) / lens)"
-    " / ((ry if fit == 2 else (rx if fit == 1 else max(rx, ry))) * pct / 100)"
+    "(os if ty == 1 else (sh if fit == 2 else sw) / max(lens, 1e-6))"
+    " / max((ry if fit == 2 else (rx if fit == 1 else max(rx, ry))) * pct / 100, 1e-6)"
 )
 FOOTPRINT_VARS = (
     ("os", "camera.data.ortho_scale"),
@@ -389,6 +391,17 @@ def add_camera_drivers(ng: Any, scene: Any) -> None:
     foot, is_ortho = footprint(scene)
     ng.nodes["Footprint"].outputs[0].default_value = foot
     ng.nodes["Orthographic"].outputs[0].default_value = 1.0 if is_ortho else 0.0
+
+
+def revive_drivers(ng: Any, scene: Any) -> None:
+    """Blender marks a driver invalid for good when a target path fails (no camera when it first ran); once
+    the scene has a camera, setting the expression again clears the mark.
+    """
+    if scene.camera is None or ng.animation_data is None:
+        return
+    for fc in ng.animation_data.drivers:
+        if not fc.driver.is_valid:
+            fc.driver.expression = fc.driver.expression
 
 
 def footprint(scene: Any) -> tuple[float, bool]:

@@ -503,3 +503,39 @@ def test_eevee_bad_input(tmp_path, tmp_path_factory, blender_user_dirs):
     assert covered.sum() > 100
     # Still hatched: paper and ink, neither blank nor a flat fill.
     assert 0.1 < d.mean() < 0.9 and (d < 0.05).mean() > 0.05 and (d > 0.5).mean() > 0.05
+
+
+NO_CAMERA = (
+    EEVEE_PRELUDE
+    + r"""
+tam_path = sys.argv[1]
+setup_eevee(res=64)
+tam = load_tam(tam_path)
+bpy.ops.mesh.primitive_cube_add(size=0.5)
+ob = bpy.context.object
+ob.tam_hatching.tam = tam
+white_material(ob)
+hatch([ob])
+group = group_nodes(ob.data.materials[0])[0].node_tree
+res = {}
+for frame in (1, 2, 3):
+    scene.frame_set(frame)
+res["no_camera"] = group.nodes["Footprint"].outputs[0].default_value
+# A camera added later is followed by the same drivers.
+cam = add_camera(location=(0, -5, 0), rotation=(math.pi / 2, 0, 0), lens=40.0)
+bpy.context.view_layer.update()
+scene.frame_set(4)
+res["camera"] = [group.nodes["Footprint"].outputs[0].default_value, eevee_group.footprint(scene)[0]]
+emit(res)
+"""
+)
+
+
+def test_eevee_drivers_without_a_camera(tmp_path_factory, blender_user_dirs):
+    """A scene without a camera hatches without an error from the drivers on every frame."""
+    run = run_bpy(NO_CAMERA, args=[str(tam_file(tmp_path_factory))], user_dirs=blender_user_dirs)
+    r = run.result
+    assert "Error in Driver" not in run.stderr + run.stdout
+    assert r["no_camera"] == 0.0
+    value, expected = r["camera"]
+    assert expected > 0 and value == pytest.approx(expected, rel=1e-5)
