@@ -153,6 +153,11 @@ void main()
   }
   else {
     vec2 st = stroke_xform(v_uv);
+    if (obj.tile_vary.x > 0.5) {
+      /* The UV island's own tile offset and 0 or 180 degree turn (mesh_batches / uv_islands.py): strokes
+       * run on inside an island, islands that share UVs show different parts of the tile. */
+      st = v_island.z * st + v_island.xy;
+    }
     refl = hatch_at(st, dFdx(st), dFdy(st));
   }
 

@@ -10,6 +10,7 @@ void main()
   v_muv = muv;
   v_tuv = tuv;
   v_slot = slot;
+  v_island = island;
   gl_Position = scene.view_proj * wp;
 
   /* Gouraud tone: light at the vertex with the normal turned toward the viewer (open meshes). */

@@ -5,7 +5,8 @@ Attributes: ``pos`` and ``nor`` in object space, ``uv`` (the hatching UV map), `
 modulation image or of the material's base-colour image), ``slot`` (the material slot of the face, for its
 albedo) and ``tuv`` (the UV map the materials' alpha images read).  Triangles are sorted by material slot
 (``slot_groups``), so each slot draws as one range with its own material settings.  Without a UV map
-``has_uv`` is False and the shader uses a box projection of the object coordinates.
+``has_uv`` is False and the shader uses a box projection of the object coordinates.  ``island``: the UV
+island's tile offset and turn (uv_islands.py), zeros without a UV map.
 Array extraction needs bpy data but no GPU; ``make_batch`` needs a GPU context.
 """
 
@@ -16,6 +17,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+from . import uv_islands
 
 # Object types Blender can turn into a mesh (to_mesh): drawn as surfaces.
 MESHABLE = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
@@ -108,6 +111,7 @@ class MeshArrays:
     slots: np.ndarray | None = None  # (n,) float32 material slot index per corner (None: all slot 0)
     tuvs: np.ndarray | None = None  # (n, 2) float32 texture UVs (None: same as uvs)
     slot_groups: np.ndarray | None = None  # (k, 3) int: material slot, first triangle, triangle count
+    islands: np.ndarray | None = None  # (n, 3) float32 UV island tile offset u, v and turn (None: no UV map)
 
     def slot_ranges(self) -> np.ndarray:
         if self.slot_groups is None:
@@ -127,7 +131,8 @@ class MeshArrays:
         cached: str | None = getattr(self, "_digest", None)
         if cached is None:
             h = hashlib.blake2b(digest_size=16)
-            for a in (self.positions, self.normals, self.uvs, self.muvs, self.indices):
+            extra = () if self.islands is None else (self.islands,)
+            for a in (self.positions, self.normals, self.uvs, self.muvs, self.indices, *extra):
                 h.update(str(a.shape).encode())
                 h.update(np.ascontiguousarray(a).tobytes())
             cached = h.hexdigest()
@@ -216,6 +221,11 @@ def mesh_arrays(
     if n_slots > 1:
         slots = np.zeros(n_corner, np.float32)
         slots[tris] = tri_slot[order][:, None]
+    islands = None
+    if has_uv:
+        loop_total = np.empty(len(mesh.polygons), np.int32)
+        mesh.polygons.foreach_get("loop_total", loop_total)
+        islands = uv_islands.island_placement(corner_vert, loop_total, uvs)
     return MeshArrays(
         np.ascontiguousarray(positions),
         normals.reshape(-1, 3),
@@ -227,6 +237,7 @@ def mesh_arrays(
         slots,
         tuvs,
         groups,
+        islands,
     )
 
 
@@ -263,7 +274,7 @@ def box_uvs(positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
 
 
 def make_batch(arrays: MeshArrays) -> Any | None:
-    """A GPUBatch with attributes pos, nor, uv, muv, slot, tuv; None for an empty mesh."""
+    """A GPUBatch with attributes pos, nor, uv, muv, slot, tuv, island; None for an empty mesh."""
     if arrays.empty:
         return None
     import gpu
@@ -275,6 +286,7 @@ def make_batch(arrays: MeshArrays) -> Any | None:
     fmt.attr_add(id="muv", comp_type="F32", len=2, fetch_mode="FLOAT")
     fmt.attr_add(id="slot", comp_type="F32", len=1, fetch_mode="FLOAT")
     fmt.attr_add(id="tuv", comp_type="F32", len=2, fetch_mode="FLOAT")
+    fmt.attr_add(id="island", comp_type="F32", len=3, fetch_mode="FLOAT")
     vbo = gpu.types.GPUVertBuf(fmt, len(arrays.positions))
     vbo.attr_fill("pos", arrays.positions)
     vbo.attr_fill("nor", arrays.normals)
@@ -283,5 +295,6 @@ def make_batch(arrays: MeshArrays) -> Any | None:
     n = len(arrays.positions)
     vbo.attr_fill("slot", arrays.slots if arrays.slots is not None else np.zeros(n, np.float32))
     vbo.attr_fill("tuv", arrays.texture_uvs)
+    vbo.attr_fill("island", arrays.islands if arrays.islands is not None else np.zeros((n, 3), np.float32))
     ibo = gpu.types.GPUIndexBuf(type="TRIS", seq=arrays.indices)
     return gpu.types.GPUBatch(type="TRIS", buf=vbo, elem=ibo)

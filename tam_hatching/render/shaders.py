@@ -216,6 +216,7 @@ def _hatch_info(scheme: str, n_levels: int, alpha_image: bool = True, modulation
     iface.smooth("VEC2", "v_tuv")
     iface.smooth("VEC3", "v_light")
     iface.smooth("FLOAT", "v_slot")
+    iface.flat("VEC3", "v_island")
     if scheme == "BLEND6":
         iface.smooth("VEC4", "v_w0")
         iface.smooth("VEC4", "v_w1")
@@ -237,6 +238,7 @@ def _hatch_info(scheme: str, n_levels: int, alpha_image: bool = True, modulation
     info.vertex_in(3, "VEC2", "muv")
     info.vertex_in(4, "FLOAT", "slot")
     info.vertex_in(5, "VEC2", "tuv")
+    info.vertex_in(6, "VEC3", "island")
     info.vertex_out(iface)
     info.fragment_out(0, "VEC4", "frag_color")
 

@@ -1,0 +1,138 @@
+"""Per-UV-island tile placement (render/uv_islands.py), on real headless renders: two islands of one
+mesh with the same UVs show the same part of the tile without the repetition breaking and different
+parts with it, and strokes run on across the inner edges of an island (the control: the same faces cut
+into separate islands, UVs unchanged, shows a jump there).  Plus the island computation on small meshes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from helpers.blender import run_bpy
+from helpers.render_scene import SCENE_PRELUDE, darkness, tam_file
+from tam_hatching.render import uv_islands
+
+H = 160  # pixels per island side (a tile is 64 px)
+
+ISLANDS = (
+    SCENE_PRELUDE
+    + r"""
+tam_path, out, h = sys.argv[1], sys.argv[2], int(sys.argv[3])
+setup_render(res=2 * h, res_y=h)
+tam = load_tam(tam_path)
+
+
+def grid_island(x0, joined):
+    '''A 2 x 2 grid of quads over x0..x0+1, y -0.5..0.5, UVs 0..1 across it: one island when the quads
+    share their vertices, four (same UVs) when each has its own.'''
+    verts, faces, uvs = [], [], []
+    if joined:
+        verts = [(x0 + i / 2, j / 2 - 0.5, 0.0) for j in range(3) for i in range(3)]
+        for j in range(2):
+            for i in range(2):
+                faces.append([j * 3 + i, j * 3 + i + 1, (j + 1) * 3 + i + 1, (j + 1) * 3 + i])
+        uvs = [(v[0] - x0, v[1] + 0.5) for v in verts]
+        return verts, faces, uvs
+    for j in range(2):
+        for i in range(2):
+            base = len(verts)
+            for a, b in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                verts.append((x0 + (i + a) / 2, (j + b) / 2 - 0.5, 0.0))
+            faces.append([base, base + 1, base + 2, base + 3])
+    uvs = [(v[0] - x0, v[1] + 0.5) for v in verts]
+    return verts, faces, uvs
+
+
+def make(joined):
+    verts, faces, uvs = grid_island(-1.0, joined)
+    n = len(verts)
+    verts += [(0, -0.5, 0), (1, -0.5, 0), (1, 0.5, 0), (0, 0.5, 0)]  # the second island: one quad
+    faces.append([n, n + 1, n + 2, n + 3])
+    uvs += [(0, 0), (1, 0), (1, 1), (0, 1)]
+    me = bpy.data.meshes.new("islands")
+    me.from_pydata(verts, [], faces)
+    layer = me.uv_layers.new(name="UVMap")
+    for loop in me.loops:
+        layer.uv[loop.index].vector = uvs[loop.vertex_index]
+    ob = bpy.data.objects.new("islands", me)
+    scene.collection.objects.link(ob)
+    ob.tam_hatching.tam = tam
+    ob.tam_hatching.scheme = "THRESHOLD"
+    ob.tam_hatching.stroke_scale = h / 64.0
+    return ob
+
+
+add_camera(location=(0, 0, 4), ortho=2.0)
+add_sun(theta=math.acos(0.5))
+paths = {}
+for joined in (True, False):
+    ob = make(joined)
+    for on in (False, True):
+        ob.tam_hatching.tile_variation = on
+        paths[f"{int(joined)}{int(on)}"] = render_png(f"{out}/islands_{int(joined)}{int(on)}.png")
+    bpy.data.objects.remove(ob)
+emit(paths)
+"""
+)
+
+
+def _corr(a: np.ndarray, b: np.ndarray) -> float:
+    a, b = a - a.mean(), b - b.mean()
+    return float((a * b).sum() / np.sqrt((a * a).sum() * (b * b).sum()))
+
+
+def _jump(d: np.ndarray, at: int) -> float:
+    """Mean |difference| between columns at-1 and at, over the median of that between neighbouring
+    columns elsewhere (about 1 where strokes run on across column `at`), and the same for rows.
+    """
+    ratios = []
+    for img in (d, d.T):
+        steps = np.abs(np.diff(img, axis=1)).mean(axis=0)
+        others = np.delete(steps, [at - 2, at - 1, at])
+        ratios.append(steps[at - 1] / np.median(others))
+    return float(np.mean(ratios))
+
+
+@pytest.mark.blender
+def test_islands_show_different_tiles_and_strokes_run_on(tmp_path, tmp_path_factory, blender_user_dirs):
+    tam = tam_file(tmp_path_factory)
+    run = run_bpy(ISLANDS, args=[str(tam), str(tmp_path), str(H)], user_dirs=blender_user_dirs)
+    img = {k: darkness(p) for k, p in run.result.items()}
+    # Two islands, same UVs: the left (2 x 2 faces) and right (one face) halves of the frame.
+    inner = slice(2, H - 2)
+    same = _corr(img["10"][inner, inner], img["10"][inner, H + 2 : 2 * H - 2])
+    apart = _corr(img["11"][inner, inner], img["11"][inner, H + 2 : 2 * H - 2])
+    # Strokes across the left island's inner edges (column and row H/2).
+    run_on, cut = _jump(img["11"][:, :H], H // 2), _jump(img["01"][:, :H], H // 2)
+    print(
+        f"islands: correlation {same:.3f} off, {apart:.3f} on; inner-edge jump {run_on:.2f} (cut {cut:.2f})"
+    )
+    assert same > 0.9  # the control: one tile twice
+    assert abs(apart) < 0.3
+    assert cut > 1.6  # the control: four islands on the same faces jump at their borders
+    assert run_on < 1.3
+    assert abs(img["11"].mean() - img["10"].mean()) < 0.02
+
+
+def test_island_computation():
+    # Two quads sharing the edge (1, 2): one island where its UVs agree on both sides, else two.
+    cv = np.array([0, 1, 2, 3, 1, 4, 5, 2])
+    totals = np.array([4, 4])
+    uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1], [1, 0], [2, 0], [2, 1], [1, 1]], float)
+    assert uv_islands.face_islands(cv, totals, uv).tolist() == [0, 0]
+    cut = uv.copy()
+    cut[4:] -= [1.0, 0.0]  # the second quad laid over the first: a seam along the shared edge
+    assert uv_islands.face_islands(cv, totals, cut).tolist() == [0, 1]
+    # A strip of 6 quads, joined in the order 5-4-3-2-1-0 only through the UVs; one seam after quad 2.
+    n = 6
+    cv = np.concatenate([[i, i + 1, n + 2 + i, n + 1 + i] for i in range(n)])
+    uv = np.array([[float(v % (n + 1)), float(v // (n + 1))] for v in cv])
+    uv[12:] += 10.0  # quads 3.. moved in UV space
+    assert uv_islands.face_islands(cv, np.full(n, 4), uv).tolist() == [0, 0, 0, 1, 1, 1]
+    place = uv_islands.island_placement(cv, np.full(n, 4), uv)
+    assert place.shape == (4 * n, 3)
+    assert np.all(place[:12] == place[0]) and np.all(place[12:] == place[12])
+    assert not np.array_equal(place[0], place[12])
+    assert set(np.unique(place[:, 2])) <= {-1.0, 1.0}
+    assert np.all((place[:, :2] >= 0) & (place[:, :2] < uv_islands.ISLAND_SPAN))
