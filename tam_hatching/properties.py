@@ -151,8 +151,8 @@ class TAM_ObjectSettings(bpy.types.PropertyGroup):
         name="Break Repetition",
         default=True,
         description="Against wallpaper repetition on large surfaces: the TAM tile at a random offset per "
-        "object, and in patches about 1.5 tiles across, each at its own offset (tone is kept; strokes end at "
-        "patch borders)",
+        "object and per UV island, and in patches about two tiles across, each at its own offset, whose "
+        "strokes give way to each other's near their borders (tone is kept)",
     )
     tile_seed: IntProperty(
         update=_tag,

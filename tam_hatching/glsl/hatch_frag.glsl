@@ -32,10 +32,17 @@ int level_of(float rho, out float f)
 /* Repetition: stroke space is cut into patches about TILE_PATCH tiles across (cells of a jittered grid,
  * with wavy borders), each reading the TAM at its own random offset, turned by up to TILE_TURN radians
  * either way, plus 0 or 180 degrees (which keeps stroke directions): within a patch strokes stay whole,
- * and patch to patch their angle varies a little, as in hand hatching.  Every patch shows the pixel's tone
- * from the same TAM, so tone is kept.  Returns (offset, cos, sin) for levels_at. */
+ * and patch to patch their angle varies a little, as in hand hatching.
+ *
+ * Borders: a hard cut ends every stroke crossing it on one line (a seam, with stubs of cut strokes).
+ * Instead, within TILE_BAND of a border each patch near enough takes a share e_k of the tone in
+ * log-reflectance, 1 - d_k = (1 - d)^e_k with the shares summing to 1, and their strokes are laid over
+ * each other (reflectances multiply).  The TAM drops whole strokes as its tone falls, so across the band
+ * one patch's strokes thin out stroke by stroke while the other's come in: strokes end at staggered
+ * places, none are greyed, and the mean tone is kept (independent patterns: the product of the means). */
 #define TILE_PATCH 2.0
 #define TILE_TURN 0.14
+#define TILE_BAND 0.2 /* half-width of the band, in tiles */
 vec2 hash22(vec2 p)
 {
   vec3 p3 = fract(vec3(p.xyx) * vec3(0.1031, 0.1030, 0.0973));
@@ -43,30 +50,55 @@ vec2 hash22(vec2 p)
   return fract((p3.xx + p3.yz) * p3.zy);
 }
 
-vec4 tile_variant(vec2 st)
+vec4 cell_variant(vec2 id)
 {
-  if (obj.tile_vary.x < 0.5) {
-    return vec4(obj.tile_vary.yz, 1.0, 0.0);
-  }
-  vec2 p = st / TILE_PATCH;
-  p += 0.25 * sin(p.yx * vec2(2.7, 2.3) + obj.tile_vary.w);
-  vec2 c = floor(p), id = c;
-  float best = 1e20;
-  for (int j = -1; j <= 1; j++) {
-    for (int i = -1; i <= 1; i++) {
-      vec2 g = c + vec2(i, j);
-      vec2 q = g + 0.15 + 0.7 * hash22(g + obj.tile_vary.w);
-      float d = dot(p - q, p - q);
-      if (d < best) {
-        best = d;
-        id = g;
-      }
-    }
-  }
   vec2 h = hash22(id * 1.618 + obj.tile_vary.w + 7.0);
   vec2 r = hash22(id.yx + 3.0);
   float a = (2.0 * r.x - 1.0) * TILE_TURN + (r.y < 0.5 ? 3.14159265 : 0.0);
   return vec4(obj.tile_vary.yz + h, cos(a), sin(a));
+}
+
+/* The patches at st: the grid cells of the (up to) three nearest, their tone shares in e (summing to
+ * 1); returns how many have a share.  Scalars, not arrays: a local array indexed per pixel goes through
+ * memory on a SIMD rasterizer. */
+int tile_cells(vec2 st, out vec2 c0, out vec2 c1, out vec2 c2, out vec3 e)
+{
+  e = vec3(1.0, 0.0, 0.0);
+  c0 = c1 = c2 = vec2(0.0);
+  if (obj.tile_vary.x < 0.5) {
+    return 0; /* no patches: the object's offset alone */
+  }
+  vec2 p = st / TILE_PATCH;
+  p += 0.25 * sin(p.yx * vec2(2.7, 2.3) + obj.tile_vary.w);
+  vec2 c = floor(p);
+  vec3 d = vec3(1e20); /* the three smallest squared distances, nearest first */
+  for (int j = -1; j <= 1; j++) {
+    for (int i = -1; i <= 1; i++) {
+      vec2 g = c + vec2(i, j);
+      vec2 q = g + 0.15 + 0.7 * hash22(g + obj.tile_vary.w);
+      float dd = dot(p - q, p - q);
+      if (dd < d.x) {
+        d = vec3(dd, d.xy);
+        c2 = c1;
+        c1 = c0;
+        c0 = g;
+      }
+      else if (dd < d.y) {
+        d.yz = vec2(dd, d.y);
+        c2 = c1;
+        c1 = g;
+      }
+      else if (dd < d.z) {
+        d.z = dd;
+        c2 = g;
+      }
+    }
+  }
+  /* |p - q_k|^2 - |p - q_nearest|^2 is about 2 x the distance to their border (cell spacing about 1):
+   * weights fall from 1 on the border to 0 at TILE_BAND from it, continuous across every border. */
+  vec3 w = max(vec3(1.0) - (d - d.x) / (2.0 * TILE_BAND / TILE_PATCH), vec3(0.0));
+  e = w / (w.x + w.y + w.z);
+  return w.z > 0.0 ? 3 : (w.y > 0.0 ? 2 : 1);
 }
 
 vec3 levels_at(int l0, float f, vec2 st, vec4 v)
@@ -91,15 +123,34 @@ vec3 hatch_at(vec2 st, vec2 dx, vec2 dy)
   int n = int(clamp(floor(major / max(minor, 1e-12)), 1.0, float(MAX_ANISO)));
   float f;
   int l0 = level_of(major / float(n) * obj.level_size_a.x, f);
-  vec4 v = tile_variant(st);
+  vec2 c0, c1, c2;
+  vec3 e;
+  int m = tile_cells(st, c0, c1, c2, e);
   vec2 axis = lx > ly ? dx : dy;
-  /* A loop of n, not MAX_ANISO guarded steps: on a SIMD rasterizer (llvmpipe) masked-off code still runs,
-   * a loop runs only as often as the pixels drawn together need. */
+  float dark = g_dark;
+  /* Loops of n and m, not guarded steps up to MAX_ANISO / 3: on a SIMD rasterizer (llvmpipe) masked-off
+   * code still runs, a loop runs only as often as the pixels drawn together need. */
   vec3 c = vec3(0.0);
-  for (int i = 0; i < n; i++) {
-    c += levels_at(l0, f, st + axis * ((float(i) + 0.5) / float(n) - 0.5), v);
+  for (int k = 0; k < max(m, 1); k++) {
+    vec4 v = m == 0 ? vec4(obj.tile_vary.yz, 1.0, 0.0) : cell_variant(k == 0 ? c0 : (k == 1 ? c1 : c2));
+    float share = k == 0 ? e.x : (k == 1 ? e.y : e.z);
+    vec3 b = vec3(0.0);
+#ifndef SCHEME_BLEND6
+    g_dark = m > 1 ? 1.0 - pow(max(1.0 - dark, 0.0), share) : dark;
+#endif
+    for (int i = 0; i < n; i++) {
+      b += levels_at(l0, f, st + axis * ((float(i) + 0.5) / float(n) - 0.5), v);
+    }
+    b /= float(n);
+#ifdef SCHEME_BLEND6
+    /* Six-tone weights come from the vertex tone, not g_dark: the patches blend linearly instead. */
+    c += share * b;
+#else
+    c = k == 0 ? b : c * b;
+#endif
   }
-  return c / float(n);
+  g_dark = dark;
+  return c;
 }
 
 vec2 stroke_xform(vec2 p)
