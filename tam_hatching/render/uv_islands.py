@@ -34,7 +34,8 @@ def face_islands(corner_vert: np.ndarray, loop_total: np.ndarray, uvs: np.ndarra
     nxt = np.arange(1, n + 1, dtype=np.int64)
     last = start + loop_total.astype(np.int64) - 1
     nxt[last] = start
-    q = np.round(np.asarray(uvs, np.float64) / UV_QUANTUM).astype(np.int64)
+    uv_f = np.nan_to_num(np.asarray(uvs, np.float64), nan=0.0, posinf=0.0, neginf=0.0)
+    q = np.round(np.clip(uv_f, -1e9, 1e9) / UV_QUANTUM).astype(np.int64)
     a, b = corner_vert.astype(np.int64), corner_vert[nxt].astype(np.int64)
     qa, qb = q, q[nxt]
     swap = a > b

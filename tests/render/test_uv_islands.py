@@ -136,3 +136,7 @@ def test_island_computation():
     assert not np.array_equal(place[0], place[12])
     assert set(np.unique(place[:, 2])) <= {-1.0, 1.0}
     assert np.all((place[:, :2] >= 0) & (place[:, :2] < uv_islands.ISLAND_SPAN))
+    # UVs that are not numbers (a broken import) still give islands, without warnings.
+    bad = uv.copy()
+    bad[0] = np.nan
+    assert len(uv_islands.face_islands(cv, np.full(n, 4), bad)) == n
