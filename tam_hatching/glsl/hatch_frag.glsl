@@ -126,6 +126,11 @@ vec3 hatch_at(vec2 st, vec2 dx, vec2 dy)
   vec2 c0, c1, c2;
   vec3 e;
   int m = tile_cells(st, c0, c1, c2, e);
+#ifdef SCHEME_BLEND6
+  /* Six-tone weights come from the vertex tone, not g_dark, so the tone cannot be shared: a linear blend
+   * would show the bands as grey strokes.  The nearest patch alone (hard borders). */
+  m = min(m, 1);
+#endif
   vec2 axis = lx > ly ? dx : dy;
   float dark = g_dark;
   /* Loops of n and m, not guarded steps up to MAX_ANISO / 3: on a SIMD rasterizer (llvmpipe) masked-off
@@ -135,19 +140,12 @@ vec3 hatch_at(vec2 st, vec2 dx, vec2 dy)
     vec4 v = m == 0 ? vec4(obj.tile_vary.yz, 1.0, 0.0) : cell_variant(k == 0 ? c0 : (k == 1 ? c1 : c2));
     float share = k == 0 ? e.x : (k == 1 ? e.y : e.z);
     vec3 b = vec3(0.0);
-#ifndef SCHEME_BLEND6
     g_dark = m > 1 ? 1.0 - pow(max(1.0 - dark, 0.0), share) : dark;
-#endif
     for (int i = 0; i < n; i++) {
       b += levels_at(l0, f, st + axis * ((float(i) + 0.5) / float(n) - 0.5), v);
     }
     b /= float(n);
-#ifdef SCHEME_BLEND6
-    /* Six-tone weights come from the vertex tone, not g_dark: the patches blend linearly instead. */
-    c += share * b;
-#else
     c = k == 0 ? b : c * b;
-#endif
   }
   g_dark = dark;
   return c;
