@@ -10,7 +10,9 @@ What it computes, per pixel, as the TAM engine's GLSL does (``glsl/hatch_frag.gl
    per pixel at depth 1, or per pixel for orthographic cameras) comes from drivers on the scene's camera
    and resolution, depth is Camera Data's View Z Depth, and density (UV units per object unit, an object
    custom property, divided by the object's mean scale) is computed by ``eevee_materials``. Levels blend as
-   hat functions of log2(rho) around log2(size0 / size_l), as the GLSL's two-level blend.
+   hat functions of log2(rho) around log2(size0 / size_l), as the GLSL's two-level blend.  Stroke space
+   starts at the engine's per-object tile offset (an object custom property, ``TILE_PROP``, from *Break
+   Repetition* and *Tile Seed*); the engine's UV-island offsets and patches are not built here.
 3. The TAM: per level an atlas of all tone slices (``tam_images``); a float curve per level maps darkness to
    the slice position (slice centres exactly at their measured tones, paper at darkness 0), the two
    neighbouring slices are read and blended, and the two levels' results are blended.
@@ -40,6 +42,9 @@ SOURCE_KEY = "tam_hatching_source"  # on the group: the TAM carrier node group i
 TAM_HASH_KEY = "tam_hatching_source_hash"  # on the group: the carrier's content hash it was built from
 VIEW_KEY = "tam_hatching_view"  # on the group: the view settings its curves were measured with
 DENSITY_PROP = "tam_uv_density"  # on an object: UV units per object unit (what the group's Attribute reads)
+TILE_PROP = (
+    "tam_tile_offset"  # on an object: the engine's per-object tile offset, in tiles (an Attribute too)
+)
 FORMAT = 1
 # EEVEE's engine id: "BLENDER_EEVEE_NEXT" from 4.2 to 4.5, "BLENDER_EEVEE" again from 5.0.
 EEVEE_ENGINE = compat.EEVEE_ENGINE
@@ -277,7 +282,9 @@ def build(
     b.feed(rot.inputs["Angle"], gin.outputs["Rotation"])
     rot.inputs["Center"].default_value = (0.0, 0.0, 0.0)
     st = b.vmath("SCALE", rot.outputs[0], scale=gin.outputs["Stroke Scale"])
-    t = b.vmath("FRACTION", st)
+    # The object's tile offset, as the engine's (pipeline.tile_vary); no UV islands or patches here.
+    tile = b.node("ShaderNodeAttribute", "Tile Offset", attribute_type="OBJECT", attribute_name=TILE_PROP)
+    t = b.vmath("FRACTION", b.vmath("ADD", st, tile.outputs["Vector"]))
 
     foot = b.node("ShaderNodeValue", "Footprint")
     ortho = b.node("ShaderNodeValue", "Orthographic")

@@ -23,7 +23,7 @@ from .. import compat
 from ..core import pack
 from ..core.tam import Tam
 from ..render.gpu_textures import tam_hash
-from ..render.pipeline import default_tam
+from ..render.pipeline import default_tam, tile_vary
 from . import assets, eevee_group, tam_images, view_curve
 
 ORIG_KEY = "tam_hatching_replaced"  # on the group node: JSON [from node, from socket identifier]
@@ -177,6 +177,20 @@ def store_density(obj: Any) -> None:
         obj[eevee_group.DENSITY_PROP] = value
 
 
+def store_tile_offset(obj: Any) -> None:
+    """The engine's per-object tile offset (zero with Break Repetition off), for the group's Attribute."""
+    s = getattr(obj, "tam_hatching", None)
+    on = s is not None and s.tile_variation
+    _, u, v, _ = tile_vary(obj.name, on, s.tile_seed if s is not None else 0)
+    old = obj.get(eevee_group.TILE_PROP)
+    if (
+        old is None
+        or len(old) != 3
+        or max(abs(float(a) - b) for a, b in zip(old, (u, v, 0.0), strict=True)) > 1e-9
+    ):
+        obj[eevee_group.TILE_PROP] = (u, v, 0.0)
+
+
 # --- materials ------------------------------------------------------------------------------------------
 
 
@@ -308,6 +322,7 @@ def hatch_objects(objects: list[Any], scene: Any) -> Outcome:
         tam, carrier, name, key = _tam_for(obj, scene)
         group = ensure_group(tam, carrier, name, key, scene)
         store_density(obj)
+        store_tile_offset(obj)
         has_uv = bool(obj.data.uv_layers)
         if not any(slot.material for slot in obj.material_slots):
             mat = bpy.data.materials.new(f"{obj.name} Hatched")
@@ -359,8 +374,9 @@ def unhatch_objects(objects: list[Any]) -> Outcome:
                     obj.data.materials.clear()
                 if mat.users == 0:
                     bpy.data.materials.remove(mat)
-        if eevee_group.DENSITY_PROP in obj and obj.library is None:
-            del obj[eevee_group.DENSITY_PROP]
+        for prop in (eevee_group.DENSITY_PROP, eevee_group.TILE_PROP):
+            if prop in obj and obj.library is None:
+                del obj[prop]
     return res
 
 

@@ -92,7 +92,7 @@ _busy: list[bool] = []
 @persistent
 def on_depsgraph_update(scene: Any, depsgraph: Any) -> None:
     """Rebuild a group whose TAM changed or whose scene changed its view transform; follow objects' TAMs;
-    measure an edited mesh's UV density again.
+    measure an edited mesh's UV density again, and follow an object's tile offset.
     """
     if _busy:
         return
@@ -107,6 +107,9 @@ def on_depsgraph_update(scene: Any, depsgraph: Any) -> None:
             edited = ob is not None and update.is_updated_geometry and ob.type == "MESH"
             if edited and ob.library is None and eevee_group.DENSITY_PROP in ob:
                 eevee_materials.store_density(ob)
+            # Its name, Break Repetition or Tile Seed changed: its tile offset again (written only if new).
+            if ob is not None and ob.library is None and eevee_group.TILE_PROP in ob:
+                eevee_materials.store_tile_offset(ob)
         eevee_materials.sync(scene, groups, view_curve.settings_key(scene))
     finally:
         _busy.clear()

@@ -105,6 +105,8 @@ plane = bpy.context.object
 for ob in (sphere, plane):
     ob.tam_hatching.tam = tam
     ob.tam_hatching.stroke_scale = 4.0
+    # The same tiling as the engine's: the node path takes its object offset but has no islands or patches.
+    ob.tam_hatching.tile_variation = False
     white_material(ob)
 sun = aim_sun(add_sun(energy=2.0), (0.4, 0.6, -0.7))
 point = bpy.data.objects.new("point", bpy.data.lights.new("point", "POINT"))
@@ -117,8 +119,6 @@ hatch([sphere, plane])
 paths["hatched"] = render_png(f"{out}/hatched.png")
 scene.render.engine = "TAM_HATCHING"
 scene.tam_hatching.use_shadows = True  # as EEVEE: the sun and the point light cast shadows
-for ob in (sphere, plane):
-    ob.tam_hatching.tile_variation = False  # the node path has no patches: compare the same tiling
 paths["engine"] = render_png(f"{out}/engine.png")
 emit(paths)
 """
@@ -162,6 +162,53 @@ def test_eevee_tone_matches_unhatched_agx(tmp_path, tmp_path_factory, blender_us
     assert plain <= 0.04
     # Paper is white under AgX too (AgX shows scene-linear 1.0 as grey).
     assert read_png(paths["hatched"])[..., :3][mask].max() == 255
+
+
+OBJECT_OFFSET = (
+    EEVEE_PRELUDE
+    + r"""
+tam_path, out = sys.argv[1], sys.argv[2]
+setup_eevee(res=256)
+scene.render.resolution_y = 128
+tam = load_tam(tam_path)
+# Two planes with the same UVs and one material, side by side: 128 px each, tiles of 64 px.
+planes = [add_plane(size=2.0, location=(x, 0, 0), tam=tam, scale=2.0) for x in (-1.0, 1.0)]
+m = white_material(planes[0])
+planes[1].data.materials.append(m)
+add_camera(location=(0, 0, 4), ortho=4.0)
+add_sun(energy=1.41)  # display 0.7 under Standard: darkness 0.3
+hatch(planes)
+expected = [list(pipeline.tile_vary(p.name, True, 0)[1:3]) + [0.0] for p in planes]
+res = {"on": render_png(f"{out}/on.png"), "stored_on": [list(p[eevee_group.TILE_PROP]) for p in planes]}
+res["expected"] = expected
+for p in planes:
+    p.tam_hatching.tile_variation = False  # the depsgraph handler stores the offset again: zero
+res["off"] = render_png(f"{out}/off.png")
+res["stored_off"] = [list(p[eevee_group.TILE_PROP]) for p in planes]
+emit(res)
+"""
+)
+
+
+def test_eevee_object_tile_offset(tmp_path, tmp_path_factory, blender_user_dirs):
+    """The node path starts each object's tiling at the engine's per-object offset: two objects with the
+    same UVs and material show different parts of the tile, and the same with Break Repetition off.
+    """
+    tam = tam_file(tmp_path_factory)
+    run = run_bpy(OBJECT_OFFSET, args=[str(tam), str(tmp_path)], user_dirs=blender_user_dirs)
+    r = run.result
+    assert np.allclose(r["stored_on"], r["expected"]) and not np.allclose(r["expected"][0], r["expected"][1])
+    assert np.allclose(r["stored_off"], 0.0)
+
+    def halves(path: str) -> float:
+        d = darkness(path)
+        a, b = d[4:-4, 4:124] - d[4:-4, 4:124].mean(), d[4:-4, 132:252] - d[4:-4, 132:252].mean()
+        return float((a * b).sum() / np.sqrt((a * a).sum() * (b * b).sum()))
+
+    on, off = halves(r["on"]), halves(r["off"])
+    print(f"correlation of the two planes: {on:.3f} with object offsets, {off:.3f} without")
+    assert off > 0.9  # the control: the same strokes on both
+    assert abs(on) < 0.3
 
 
 SPACING = (
