@@ -22,7 +22,7 @@ import numpy as np
 from .palette import palette_color, parse_palette
 from .raster import Canvas, Patch, coverage, stroke_image
 from .strokes import Stroke, StrokeArrays
-from .styles import Candidates, StyleParams, propose, stroke_grain, style_params
+from .styles import Candidates, StyleParams, propose, stroke_grain, style_params, width_profile
 from .tam import Tam, check_sizes, check_tones
 
 DEFAULT_SIZES = (256, 128, 64, 32)
@@ -38,11 +38,17 @@ _MIN_SHRINK = 0.125
 # Texels beyond a stroke's edge that scoring looks at (further, and the gaps of the dark tones look inked).
 _NEAR = 1.0
 # Texels: the blurs under which scoring looks for gaps between strokes. Gaps are as wide as the spacing,
-# from a few texels in the dark tones to tens in the light ones, and each blur tells gaps of its own size.
-_SIGMAS = (4.0, 8.0, 16.0)
+# from a few texels in the dark tones to tens in the light ones, and each blur tells gaps of its own size
+# (on 4-texel cells the finest mostly weights the cells a candidate crosses). A 16-texel blur as well
+# spaced strokes less evenly at the 4-texel scale of the spacing measure (0.041 against 0.038).
+_SIGMAS = (2.0, 4.0, 8.0)
 _CELL = 4  # texels per cell of the blurred grid
-_GAP_WEIGHT = 3.0  # weight of the blurred darkness around a candidate against its ink on paper
+_GAP_WEIGHT = 10.0  # weight of the blurred darkness around a candidate against its ink on paper
 _CENTRE_POOL = 4  # candidates start at the lightest of this many random points per candidate
+_HOLE = 0.5  # share of the candidates that start in the largest hole (see _centres)
+_HOLE_CELLS = 64  # the hole is looked for on at most this many cells across (the cost is per stroke)
+_FIT_SAMPLES = 33  # samples along a candidate where _fit looks for the ends of its gap
+_FIT_MIN = 0.15  # the shortest a candidate is cut to, as a fraction of its length
 _STEP = 3.0  # texels between scoring samples along a candidate
 _MIN_LENGTH_SCALE = 0.25  # the shortest fill-in stroke, as a fraction of the style's length
 
@@ -99,6 +105,13 @@ class _Blurred:
             (rows * n + cols).ravel(), weights=(per[hit][:, None] * self.kw[None]).ravel(), minlength=n * n
         )
 
+    def at_cells(self, n: int) -> np.ndarray:
+        """The blurred darkness at the cell centres of an n x n grid (flat), as `sample` gives it."""
+        if n == self.n:
+            return self.grid
+        index, weight = _bilinear_taps(self.n, n)
+        return (self.grid[index] * weight).sum(axis=0)
+
     def sample(self, pts: np.ndarray) -> np.ndarray:
         """Blurred darkness at tile points (..., 2), bilinear between cell centres."""
         n = self.n
@@ -132,13 +145,78 @@ def _centres(
     rng: np.random.Generator, n: int, blurred: Sequence[_Blurred], active: Sequence[int]
 ) -> np.ndarray:
     """Candidate centres: the n lightest of _CENTRE_POOL * n random points (blurred darkness summed over the
-    active levels), so candidates start in the gaps rather than anywhere.
+    active levels), so candidates start in the gaps rather than anywhere; a share _HOLE of them start
+    within a cell of the lightest cell of the finest active level's grid (at most _HOLE_CELLS across;
+    that sum sampled at its cells), so the largest hole is always tried.
     """
     pts = rng.random((n * _CENTRE_POOL, 2))
     if n == 1 or _CENTRE_POOL == 1:
         return pts[:n]
     dark = sum(blurred[lv].sample(pts) for lv in active)
-    return pts[np.argsort(dark, kind="stable")[:n]]
+    out = pts[np.argsort(dark, kind="stable")[:n]]
+    cells = min(blurred[active[0]].n, _HOLE_CELLS)
+    grid = sum(blurred[lv].at_cells(cells) for lv in active)
+    row, col = divmod(int(np.argmin(grid)), cells)
+    h = max(1, round(_HOLE * n))
+    hole = np.array([(col + 0.5) / cells, 1.0 - (row + 0.5) / cells])
+    out[:h] = (hole + (rng.random((h, 2)) - 0.5) / cells) % 1.0
+    return out
+
+
+@cache
+def _bilinear_taps(n_from: int, n_to: int) -> tuple[np.ndarray, np.ndarray]:
+    """Flat cell indices and weights (4, n_to**2) of _Blurred.sample on an n_from grid at the cell centres
+    of an n_to grid: the same bilinear taps, computed once per pair of grid sizes.
+    """
+    row, col = np.divmod(np.arange(n_to * n_to), n_to)
+    x = (col + 0.5) / n_to * n_from - 0.5
+    y = (row + 0.5) / n_to * n_from - 0.5
+    x0, y0 = np.floor(x), np.floor(y)
+    fx, fy = x - x0, y - y0
+    c0, r0 = x0.astype(np.int64) % n_from, y0.astype(np.int64) % n_from
+    c1, r1 = (c0 + 1) % n_from, (r0 + 1) % n_from
+    index = np.stack([r0 * n_from + c0, r0 * n_from + c1, r1 * n_from + c0, r1 * n_from + c1])
+    weight = np.stack([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy])
+    return index, weight
+
+
+def _fit(
+    p: StyleParams, cand: Candidates, blurred: Sequence[_Blurred], active: Sequence[int], target: float
+) -> Candidates:
+    """Each candidate cut back to the stretch around its centre that runs through a gap: it ends where the
+    blurred darkness along it (the mean over the active levels) first passes the target on either side,
+    and keeps at least _FIT_MIN of its length. A stroke that runs on into a clump darkens the clump and
+    leaves the hole at its own end; cut there, strokes end at their neighbours, as a hand's do. The
+    shortened stroke keeps its path and gets its tapered ends and pressure curve anew.
+    """
+    pts = cand.points
+    n, m, _ = pts.shape
+    if m == 1:
+        return cand
+    k = _FIT_SAMPLES
+    s = np.linspace(0.0, m - 1, k)  # sample positions in polyline points
+    i = np.minimum(s.astype(int), m - 2)
+    f = (s - i)[None, :, None]
+    line = pts[:, i] + f * (pts[:, i + 1] - pts[:, i])
+    # The blurred grid sums len(_SIGMAS) blurs that each keep the mean: this is local darkness.
+    local = np.sum([blurred[lv].sample(line) for lv in active], axis=0) / (len(active) * len(_SIGMAS))
+    blocked = local > target
+    mid = k // 2
+    keep = max(1, round(_FIT_MIN * mid))
+    right, left = blocked[:, mid:], blocked[:, mid::-1]
+    hi = mid + np.where(right.any(axis=1), right.argmax(axis=1), k - mid) - 1
+    lo = mid - np.where(left.any(axis=1), left.argmax(axis=1), mid + 1) + 1
+    lo = np.clip(np.minimum(lo, mid - keep), 0, k - 1)
+    hi = np.clip(np.maximum(hi, mid + keep), 0, k - 1)
+    a, b = s[lo], s[hi]
+    u = a[:, None] + (b - a)[:, None] * np.linspace(0.0, 1.0, m)[None, :]
+    j = np.minimum(u.astype(int), m - 2)
+    g = (u - j)[..., None]
+    rows = np.arange(n)[:, None]
+    cut = pts[rows, j] + g * (pts[rows, j + 1] - pts[rows, j])
+    profile = width_profile(p, m)
+    full = cand.widths[:, m // 2] / profile[m // 2]
+    return Candidates(cut, full[:, None] * profile[None, :], cand.opacity)
 
 
 def _score(
@@ -235,6 +313,7 @@ def generate(
             centres = _centres(rng, int(candidates), blurred, active)
             scale = _length_scale(params, canvases, active, target) * shrink[active[-1]]
             cand = propose(params, rng, int(candidates), target, centres, scale)
+            cand = _fit(params, cand, blurred, active, target)
             best = int(np.argmax(_score(cand, canvases, blurred, active, target)))
             stroke = Stroke(
                 cand.points[best], cand.widths[best], cand.opacity[best], color, order=len(strokes)

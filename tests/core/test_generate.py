@@ -57,12 +57,30 @@ def test_best_of_n_spaces_strokes_more_evenly_than_one_candidate():
         b = measure.spacing_unevenness(best, sigma=sigma)
         o = measure.spacing_unevenness(one, sigma=sigma)
         assert b < 0.6 * o, (sigma, b, o)
+    # The level itself (0.038 here; 0.063 before candidates were cut to their gaps and the largest hole
+    # was always tried, 0.069 with one candidate).
+    assert measure.spacing_unevenness(best) < 0.045
+
+
+def _straight_bar_solid_share(width: float) -> float:
+    """Solid share (as measure.solid_share counts it) of one long straight 45-degree bar of constant
+    width, exactly anti-aliased, averaged over sub-texel offsets: what a stroke of that width can reach.
+    """
+    shares = []
+    for off in np.linspace(0.0, 1.0, 7, endpoint=False) / 128:
+        pts = np.array([[0.1 + off, 0.1], [0.6 + off, 0.6]])
+        a = coverage(Stroke(pts, np.full(2, width), np.ones(2), np.zeros(3), order=0), 128).alpha
+        a = a[a > 0.02]
+        shares.append(float((a >= measure.SOLID).mean()))
+    return float(np.mean(shares))
 
 
 def test_pen_strokes_have_solid_cores():
-    # Solid ink with anti-aliased edges: most inked texels of a light tone are black, not grey.
-    assert measure.solid_share(sample("hatch")) > 0.35
-    assert measure.solid_share(sample("crosshatch")) > 0.35
+    # Solid ink with anti-aliased edges: inked texels are black but for the edges a stroke of its width
+    # must have (a thin bar is mostly edge: 0.33 of a 1.6-texel bar's texels are solid, 0.48 at 2.4).
+    for style in ("hatch", "crosshatch"):
+        bar = _straight_bar_solid_share(style_params(style).width)
+        assert measure.solid_share(sample(style)) > 0.8 * bar, (style, bar)
 
 
 def test_shape_parameters_shape_the_candidates():
