@@ -109,9 +109,13 @@ vec2 stroke_xform(vec2 p)
 
 void main()
 {
+  /* OPAQUE: the variant of surfaces that cut nothing; without a discard, llvmpipe tests and writes depth
+   * before shading. */
+#ifndef OPAQUE
   if (surface_cut(v_tuv)) {
     discard;
   }
+#endif
   if (holdout > 0.5) {
     frag_color = vec4(0.0); /* a hole in the film, as EEVEE's holdout: it hides what lies behind */
     return;

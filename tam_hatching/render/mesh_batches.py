@@ -255,6 +255,60 @@ def object_arrays(
         obj.to_mesh_clear()
 
 
+# Attribute data type -> (item property, components, dtype) for foreach_get.
+_ATTR_READ = {
+    "FLOAT": ("value", 1, np.float32),
+    "INT": ("value", 1, np.int32),
+    "INT8": ("value", 1, np.int32),
+    "BOOLEAN": ("value", 1, bool),
+    "FLOAT2": ("vector", 2, np.float32),
+    "FLOAT_VECTOR": ("vector", 3, np.float32),
+    "FLOAT_COLOR": ("color", 4, np.float32),
+    "BYTE_COLOR": ("color", 4, np.float32),
+    "INT16_2D": ("value", 2, np.int32),
+    "INT32_2D": ("value", 2, np.int32),
+    "QUATERNION": ("value", 4, np.float32),
+    "FLOAT4X4": ("value", 16, np.float32),
+}
+# Selection and UV-editor state: stored as attributes, never drawn.
+_UI_STATE = (".select", ".uv_select", ".vs.", ".es.", ".pn.")
+
+
+def geometry_key(mesh: Any) -> str | None:
+    """Hash of everything ``mesh_arrays`` reads from a Mesh, for keeping its arrays between frames.
+
+    A mesh is its attributes (positions, topology, UV maps, material indices, sharp and custom normals:
+    whatever armatures, shape keys, drivers, modifiers or geometry nodes changed) and its face offsets;
+    normals and triangles are computed from those.  Reading them costs a fraction of building the arrays
+    (the subdivided demo Suzanne: under 1 ms against 13 ms).  The UV maps' names and active flags are
+    hashed too (they pick the map).  None when an attribute cannot be read (then nothing is kept).
+    """
+    h = hashlib.blake2b(digest_size=16)
+    n_face = len(mesh.polygons)
+    h.update(repr((len(mesh.vertices), len(mesh.edges), n_face, len(mesh.loops))).encode())
+    try:
+        offsets = np.empty(n_face, np.int32)
+        mesh.polygons.foreach_get("loop_start", offsets)
+        h.update(offsets.tobytes())
+        for attr in mesh.attributes:
+            if attr.name.startswith(_UI_STATE):
+                continue
+            read = _ATTR_READ.get(attr.data_type)
+            if read is None:
+                return None
+            prop, comps, dtype = read
+            values = np.empty(len(attr.data) * comps, dtype)
+            if len(values):
+                attr.data.foreach_get(prop, values)
+            h.update(repr((attr.name, attr.domain, attr.data_type)).encode())
+            h.update(values.tobytes())
+    except (RuntimeError, TypeError, AttributeError):
+        return None
+    uv = [(layer.name, layer.active_render, layer.active) for layer in mesh.uv_layers]
+    h.update(repr(uv).encode())
+    return h.hexdigest()
+
+
 def box_uvs(positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """CPU reference of the shader's box projection: per vertex the UV of its dominant axis plane."""
     ax = np.argmax(np.abs(normals), axis=1)

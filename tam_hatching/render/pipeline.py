@@ -304,6 +304,20 @@ def mesh_key(obj: Any, settings: Any) -> tuple:
     return (obj.type, ptr, settings.uv_map, settings.modulation_uv_map)
 
 
+def geometry_mesh_key(obj: Any, settings: Any) -> tuple:
+    """A mesh key valid from one frame to the next: the evaluated mesh's content
+    (``mesh_batches.geometry_key``), for ``render_frame``'s arrays kept between frames.  Each render
+    evaluates a new depsgraph, so data pointers change every frame (and a freed mesh's address can come
+    back for another one): objects whose mesh cannot be hashed (curves, text) keep the pointer key, which
+    ``render_frame`` drops after each frame.
+    """
+    data = obj.data if obj.type == "MESH" else None
+    geometry = mesh_batches.geometry_key(data) if data is not None else None
+    if geometry is None:
+        return mesh_key(obj, settings)
+    return ("geometry", geometry, len(obj.material_slots), settings.uv_map, settings.modulation_uv_map)
+
+
 def collect_items(
     depsgraph: Any, cache: dict | None = None, key_fn: Any = None, visible: Any = None
 ) -> list[DrawItem]:
@@ -573,6 +587,7 @@ class Drawer:
     def __init__(self, between_frames: bool = False) -> None:
         self.batches: dict[Any, tuple[Any, Any]] = {}  # key -> (arrays, batch)
         self.keep_targets = between_frames
+        self.shadow_drawn: tuple[Any, Any] | None = None  # (shadow_key, colour target) of the kept atlas
 
     def batch_key(self, item: DrawItem) -> Any:
         return item.arrays.digest() if self.keep_targets else item.key
@@ -591,11 +606,38 @@ class Drawer:
             if k not in keys:
                 del self.batches[k]
 
+    @staticmethod
+    def shadow_key(items: list[DrawItem], atlas: ShadowAtlas) -> tuple | None:
+        """Everything the shadow atlas's texels depend on: the tiles (light views, projections, sizes,
+        places) and per caster its mesh content, world matrix and its slots' shadow settings, in drawing
+        order.  None when a caster's shadow reads an alpha image (its pixels are not in the key).
+        """
+        casters = []
+        for it in items:
+            slots = []
+            for sf in it.slot_surfaces:
+                if sf.shadow and sf.shadow_alpha.src is not None:
+                    return None
+                slots.append((sf.shadow, sf.cull_shadow, surfaces.SlotSurface.alpha_map(sf.shadow_alpha)))
+            ranges = tuple(map(tuple, it.arrays.slot_ranges().tolist()))
+            casters.append((it.arrays.digest(), np.asarray(it.matrix).tobytes(), tuple(slots), ranges))
+        views = tuple(
+            (np.asarray(v.view).tobytes(), np.asarray(v.proj).tobytes(), v.size) for v in atlas.views
+        )
+        return (atlas.width, atlas.height, views, tuple(atlas.pixel_rects), tuple(casters))
+
     def draw_shadow_map(self, items: list[DrawItem], atlas: ShadowAtlas) -> tuple[Any, Any]:
-        """Draw every view's tile; returns (linear depth texture, its depth buffer)."""
+        """Draw every view's tile; returns (linear depth texture, its depth buffer).  The drawer that
+        keeps targets between frames draws only when ``shadow_key`` changed (a still light and still
+        casters: a camera move, a change of material colour, a frame of other objects' animation).
+        """
         import gpu
 
         color, depth = shadow_targets(atlas.width, atlas.height, self.keep_targets)
+        key = self.shadow_key(items, atlas) if self.keep_targets else None
+        if key is not None and self.shadow_drawn is not None and self.shadow_drawn == (key, color):
+            return color, depth
+        self.shadow_drawn = None
         white = gpu_textures.white_texture()
         fb = gpu.types.GPUFrameBuffer(depth_slot=depth, color_slots=color)
         viewport = gpu.state.viewport_get()
@@ -612,10 +654,18 @@ class Drawer:
             gpu.state.depth_test_set("NONE")
             gpu.state.depth_mask_set(False)
         gpu.state.viewport_set(*viewport)
+        if key is not None:
+            self.shadow_drawn = (key, color)
         return color, depth
 
     def _draw_slots(
-        self, it: DrawItem, sh: Any, white: Any, shadow: ShadowView | None = None, alpha_images: bool = False
+        self,
+        it: DrawItem,
+        sh: Any,
+        white: Any,
+        shadow: ShadowView | None = None,
+        alpha_images: bool = False,
+        opaque: bool = False,
     ) -> None:
         """Draw an item's material slots with their culling and alpha: the camera's with the bound hatch
         shader ``sh`` (``alpha_images``: its variant that reads alpha images), or with ``shadow`` (a light's
@@ -632,13 +682,15 @@ class Drawer:
                 continue
             alpha = sf.alpha if shadow is None else sf.shadow_alpha
             if shadow is not None:
-                sh = shaders.get_depth_shader(alpha_image=alpha.src is not None)
+                opaque = alpha.cuts_nothing
+                sh = shaders.get_depth_shader(alpha_image=alpha.src is not None, opaque=opaque)
                 sh.bind()
                 sh.uniform_float("shadow_proj", shadow.proj_params)
                 sh.uniform_float("light_model_view", shadow.view @ it.matrix)
             gpu.state.face_culling_set("BACK" if (sf.cull if shadow is None else sf.cull_shadow) else "NONE")
-            sh.uniform_float("alpha_map", surfaces.SlotSurface.alpha_map(alpha))
-            if alpha.src is not None or (shadow is None and alpha_images):
+            if not opaque:
+                sh.uniform_float("alpha_map", surfaces.SlotSurface.alpha_map(alpha))
+            if alpha.src is not None or (shadow is None and alpha_images and not opaque):
                 sh.uniform_sampler("alpha_image", _image_texture(alpha.src.image) if alpha.src else white)
             if shadow is None:
                 sh.uniform_float("holdout", 1.0 if sf.holdout else 0.0)
@@ -659,8 +711,15 @@ class Drawer:
                 continue
             tex = gpu_textures.get_textures(it.tam, it.scheme, it.layout, it.threshold_seed)
             alpha_images = any(sf.alpha.src is not None for sf in it.slot_surfaces if sf.draw)
+            # Without a discard in the shader llvmpipe tests and writes depth before shading (a fifth of
+            # the demo's frame went to shading fragments hidden behind others).
+            opaque = all(sf.alpha.cuts_nothing for sf in it.slot_surfaces if sf.draw)
             sh = shaders.get_hatch_shader(
-                it.scheme, len(tex.sizes), alpha_image=alpha_images, modulation=it.modulation_strength > 0.0
+                it.scheme,
+                len(tex.sizes),
+                alpha_image=alpha_images,
+                modulation=it.modulation_strength > 0.0,
+                opaque=opaque,
             )
             sh.bind()
             sh.uniform_block("scene", ubo)
@@ -706,7 +765,7 @@ class Drawer:
             )
             obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
             sh.uniform_block("obj", obj_ubo)
-            self._draw_slots(it, sh, white, alpha_images=alpha_images)
+            self._draw_slots(it, sh, white, alpha_images=alpha_images, opaque=opaque)
         gpu.state.face_culling_set("NONE")
         gpu.state.front_facing_set(False)
         gpu.state.depth_test_set("NONE")
@@ -946,6 +1005,8 @@ def output_size(scene: Any) -> tuple[int, int]:
 
 
 _RENDER_DRAWER = Drawer(between_frames=True)
+# Mesh arrays of the last frame under geometry_mesh_key: unchanged meshes are not read again.
+_RENDER_ARRAYS: dict[Any, mesh_batches.MeshArrays] = {}
 
 
 def render_image(
@@ -978,7 +1039,10 @@ def render_frame(
     ss = int(s.supersample)
     w, h = width * ss, height * ss
     view = camera_view(depsgraph, camera, w, h)
-    items = collect_items(depsgraph)
+    items = collect_items(depsgraph, _RENDER_ARRAYS, key_fn=geometry_mesh_key)
+    drawn = {it.key for it in items if it.key[0] == "geometry"}
+    for key in [k for k in _RENDER_ARRAYS if k not in drawn]:
+        del _RENDER_ARRAYS[key]
     drawer = _RENDER_DRAWER
     drawer.lod_offset = math.log2(ss)
     frame = prepare_lights(depsgraph, items, drawer)

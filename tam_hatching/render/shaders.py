@@ -198,7 +198,9 @@ def pack_object_data(
     return data
 
 
-def _hatch_info(scheme: str, n_levels: int, alpha_image: bool = True, modulation: bool = True) -> Any:
+def _hatch_info(
+    scheme: str, n_levels: int, alpha_image: bool = True, modulation: bool = True, opaque: bool = False
+) -> Any:
     import gpu
 
     if scheme not in SCHEMES:
@@ -253,6 +255,8 @@ def _hatch_info(scheme: str, n_levels: int, alpha_image: bool = True, modulation
         info.sampler(n_levels + 3, "FLOAT_2D", "alpha_image")
     if modulation:
         info.define("MODULATION", "1")
+    if opaque:
+        info.define("OPAQUE", "1")
     if scheme == "VOLUME":
         info.sampler(n_levels + 4, "FLOAT_2D", "tone_lut")
     _surface_constants(info)
@@ -270,7 +274,7 @@ def _surface_constants(info: Any) -> None:
     info.push_constant("VEC4", "alpha_map")
 
 
-_SHADERS: dict[tuple[str, int, bool, bool], Any] = {}
+_SHADERS: dict[tuple[str, int, bool, bool, bool], Any] = {}
 
 
 def _compile(info: Any, what: str) -> Any:
@@ -283,30 +287,39 @@ def _compile(info: Any, what: str) -> Any:
     return sh
 
 
-def get_hatch_shader(scheme: str, n_levels: int, alpha_image: bool = True, modulation: bool = True) -> Any:
+def get_hatch_shader(
+    scheme: str, n_levels: int, alpha_image: bool = True, modulation: bool = True, opaque: bool = False
+) -> Any:
     """The hatch shader of a scheme and level count; ``alpha_image``: with the path that reads material
     alpha from an image, ``modulation``: with the modulation image's lookups.  The variants without leave
-    that code out: llvmpipe runs the texture fetches of a branch not taken too.
+    that code out: llvmpipe runs the texture fetches of a branch not taken too.  ``opaque``: the variant of
+    objects whose drawn slots cut nothing (constant alpha 1): no discard, so depth is tested and written
+    before shading.
     """
-    key = (scheme, n_levels, alpha_image, modulation)
+    alpha_image = alpha_image and not opaque
+    key = (scheme, n_levels, alpha_image, modulation, opaque)
     sh = _SHADERS.get(key)
     if sh is None:
         what = f"{scheme.lower()} {n_levels}-level"
-        extras = [name for name, on in (("alpha image", alpha_image), ("modulation", modulation)) if on]
+        flags = (("alpha image", alpha_image), ("modulation", modulation), ("opaque", opaque))
+        extras = [name for name, on in flags if on]
         what += f" ({', '.join(extras)})" if extras else ""
-        sh = _SHADERS[key] = _compile(_hatch_info(scheme, n_levels, alpha_image, modulation), what)
+        sh = _SHADERS[key] = _compile(_hatch_info(scheme, n_levels, alpha_image, modulation, opaque), what)
     return sh
 
 
-_DEPTH_SHADERS: dict[bool, Any] = {}
+_DEPTH_SHADERS: dict[tuple[bool, bool], Any] = {}
 
 
-def get_depth_shader(alpha_image: bool = True) -> Any:
+def get_depth_shader(alpha_image: bool = True, opaque: bool = False) -> Any:
     """Shadow-map pass: writes linear depth from the light as colour; cuts what material alpha cuts.
     ``alpha_image``: the variant that reads alpha from an image; without, constant alpha only (the shadow
     pass draws millions of texels: the unused image path there cost a quarter of the demo's frame).
+    ``opaque``: the variant of slots that cut nothing (constant alpha 1): without a discard in the shader
+    llvmpipe tests and writes depth before shading.
     """
-    sh = _DEPTH_SHADERS.get(alpha_image)
+    key = (alpha_image and not opaque, opaque)
+    sh = _DEPTH_SHADERS.get(key)
     if sh is None:
         import gpu
 
@@ -321,11 +334,13 @@ def get_depth_shader(alpha_image: bool = True) -> Any:
         info.push_constant("MAT4", "light_model_view")
         info.push_constant("VEC4", "shadow_proj")
         _surface_constants(info)
-        if alpha_image:
+        if key[0]:
             info.define("ALPHA_IMAGE", "1")
             info.sampler(0, "FLOAT_2D", "alpha_image")
+        if opaque:
+            info.define("OPAQUE", "1")
         info.vertex_source(glsl("depth_vert.glsl"))
         info.fragment_source(glsl("lib_surface.glsl") + "\n" + glsl("depth_frag.glsl"))
-        what = "shadow depth" if alpha_image else "shadow depth (constant alpha)"
-        sh = _DEPTH_SHADERS[alpha_image] = _compile(info, what)
+        what = "shadow depth" + (" (opaque)" if opaque else "" if key[0] else " (constant alpha)")
+        sh = _DEPTH_SHADERS[key] = _compile(info, what)
     return sh

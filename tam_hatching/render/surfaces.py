@@ -46,6 +46,11 @@ class Lin:
     b: float = 1.0
     src: AlphaSource | None = None
 
+    @property
+    def cuts_nothing(self) -> bool:
+        """Alpha 1 everywhere: the shaders' opaque variants, without the cut, draw the same pixels."""
+        return self.src is None and self.b >= 1.0
+
     def scaled(self, f: float, add: float = 0.0) -> Lin:
         return Lin(self.k * f, self.b * f + add, self.src if self.k * f != 0.0 else None)
 
