@@ -15,11 +15,12 @@ from __future__ import annotations
 import hashlib
 from collections import OrderedDict
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..core import pack
+from ..core import pack, pack_cache
 from ..core.raster import LUMA
 from ..core.tam import Tam
 from .shaders import CURVE_SIZE, LUT_SIZE, MAX_LEVELS
@@ -158,6 +159,18 @@ def _limit_levels(tam: Tam) -> None:
         raise ValueError(f"TAM has {len(tam.sizes)} levels; the shaders take at most {MAX_LEVELS}")
 
 
+def _pack_folder() -> Path | None:
+    """Where packed threshold and six-tone textures are cached: beside the built-in TAMs (so
+    TAM_HATCHING_CACHE moves both), in a subfolder; None (no cache) where that cannot be had.
+    """
+    from ..nodes.assets import cache_dir
+
+    try:
+        return cache_dir() / "packed"
+    except OSError:
+        return None
+
+
 def build_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -> TamTextures:
     """Pack and upload (no cache)."""
     _limit_levels(tam)
@@ -185,12 +198,12 @@ def build_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -
             gpu_bytes=nbytes + lut.size * 4,
         )
     if scheme == "THRESHOLD":
-        tp = pack.thresholds(tam, seed=seed)
+        tp = pack_cache.thresholds(tam, seed=seed, folder=_pack_folder())
         arrays = threshold_arrays(tp)
         texs = [_texture(a, "RGBA8", "ARRAY") for a in arrays]
         return TamTextures("THRESHOLD", tuple(tam.sizes), texs, gpu_bytes=sum(a.size for a in arrays))
     if scheme == "BLEND6":
-        sp = pack.six_tone(tam)
+        sp = pack_cache.six_tone(tam, folder=_pack_folder())
         arrays = six_arrays(sp)
         texs = [_texture(a, "RGBA8", "ARRAY") for a in arrays]
         # Weights blend toward the darkness the six images really have (finest level).
