@@ -1,4 +1,5 @@
-"""What the renderer keeps from one frame to the next (mesh arrays, the shadow atlas) never goes stale.
+"""Work the renderer saves never changes pixels: what it keeps from one frame to the next (mesh arrays,
+the shadow atlas) never goes stale, and the shader variants without alpha cut draw what the cutting ones do.
 
 One process renders frames 1-5 of an animation in which, one change per frame, an object moves (its
 mesh stays), a shape key deforms a mesh (its object stays), the sun turns, then nothing changes.  Each
@@ -102,3 +103,47 @@ def test_kept_arrays_and_shadows_follow_motion_deformation_and_light(
     # drawn on the frames where a caster or the light changed, not on the still frame.
     assert len(set(run.result["floor_arrays"])) == 1
     assert run.result["shadow_redrawn"] == [True, True, True, True, False]
+
+
+OPAQUE = (
+    SCENE_PRELUDE
+    + r"""
+tam_path, out = sys.argv[1], sys.argv[2]
+setup_render(res=96)
+tam = load_tam(tam_path, "opaque")
+mat = bpy.data.materials.new("m")
+compat.use_node_tree(mat)
+bsdf = mat.node_tree.nodes["Principled BSDF"]
+floor = add_plane(size=6.0, tam=tam, scale=2.0)
+bpy.ops.mesh.primitive_monkey_add(size=1.5, location=(0.0, 0.0, 0.8))
+bpy.ops.object.shade_smooth()
+for ob in (floor, bpy.context.object):
+    ob.tam_hatching.tam = tam
+    ob.data.materials.append(mat)
+add_camera(location=(0, -6.0, 4.0), rotation=(math.radians(58), 0, 0))
+aim_sun(add_sun(), (0.5, 0.6, -1.0))
+scene.tam_hatching.use_shadows = True
+scene.tam_hatching.shadow_size = 512
+# Alpha 1 draws with the shaders' opaque variants; alpha 0.99 with the cutting ones, which cut nothing at
+# 0.99 (the 4x4 dither's highest threshold is 15.5 / 16).
+for name, alpha in (("opaque", 1.0), ("cutting", 0.99)):
+    bsdf.inputs["Alpha"].default_value = alpha
+    render_png(f"{out}/{name}.png")
+from tam_hatching.render import shaders
+emit({
+    "hatch": sorted(k[-1] for k in shaders._SHADERS),
+    "depth": sorted(k[1] for k in shaders._DEPTH_SHADERS),
+})
+"""
+)
+
+
+def test_the_opaque_shader_variants_draw_what_the_cutting_ones_draw(
+    tmp_path, tmp_path_factory, blender_user_dirs
+):
+    tam = tam_file(tmp_path_factory)
+    run = run_bpy(OPAQUE, args=[str(tam), str(tmp_path)], user_dirs=blender_user_dirs)
+    assert run.result == {"hatch": [False, True], "depth": [False, True]}  # both kinds were drawn with
+    opaque, cutting = (read_png(tmp_path / f"{n}.png") for n in ("opaque", "cutting"))
+    assert (opaque[..., :3] < 128).mean() > 0.05  # hatching and shadow to compare
+    assert np.array_equal(opaque, cutting)
