@@ -17,7 +17,16 @@ void main()
   if (dot(N, view_vector(wp.xyz)) < 0.0) {
     N = -N;
   }
-  v_light = lights_at(N, wp.xyz);
+#ifdef SCHEME_BLEND6
+  v_light = lights_at(N, wp.xyz); /* the vertex tone below needs it, per-pixel lighting or not */
+#else
+  /* With per-pixel lighting the fragment stage computes the light itself, and the vertex's is never read:
+   * leave out its shadow lookups (a branch on a uniform, which llvmpipe skips: a fifth of the demo's frame). */
+  v_light = vec3(0.0);
+  if (obj.options.x < 0.5) {
+    v_light = lights_at(N, wp.xyz);
+  }
+#endif
 
 #ifdef SCHEME_BLEND6
   /* Praun 2001: blend weights of white + 6 tones from the VERTEX tone, interpolated across the triangle. */
