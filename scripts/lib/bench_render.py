@@ -21,7 +21,7 @@ from pathlib import Path
 
 from _blender import enable_addon
 
-REPEATS = 5
+REPEATS = 6  # even: TAM and Workbench follow EEVEE equally often
 FARM_REPEATS = 3
 REDRAWS = 20
 
@@ -141,14 +141,17 @@ def _frame_seconds(bpy, scene, engine: str, frame: int) -> tuple[float, float]:
 
 def _per_frame(bpy, scene, label: str) -> None:
     """Frames of the animation, the three engines interleaved frame by frame (other processes' load falls
-    on all three alike); medians.
+    on all three alike); medians.  The frame after an EEVEE render runs slower (on llvmpipe here, TAM
+    after EEVEE 0.20 s against 0.16 s after Workbench): EEVEE goes first, then TAM and Workbench take
+    turns at following it.
     """
     for _name, engine in ENGINES:
         _frame_seconds(bpy, scene, engine, scene.frame_start)  # warm-up: shaders, textures, caches
     times: dict[str, list[tuple[float, float]]] = {name: [] for name, _e in ENGINES}
     for i in range(REPEATS):
         frame = scene.frame_start + (i * 7) % max(scene.frame_end - scene.frame_start + 1, 1)
-        for name, engine in ENGINES:
+        tam, workbench, eevee = ENGINES
+        for name, engine in (eevee, tam, workbench) if i % 2 == 0 else (eevee, workbench, tam):
             times[name].append(_frame_seconds(bpy, scene, engine, frame))
     tam, wb, ev = (statistics.median(t[0] for t in times[name]) for name, _e in ENGINES)
     cpu_tam, cpu_wb = (statistics.median(t[1] for t in times[name]) for name in ("TAM", "Workbench"))

@@ -21,7 +21,8 @@ void main()
   v_light = lights_at(N, wp.xyz); /* the vertex tone below needs it, per-pixel lighting or not */
 #else
   /* With per-pixel lighting the fragment stage computes the light itself, and the vertex's is never read:
-   * leave out its shadow lookups (a branch on a uniform, which llvmpipe skips: a fifth of the demo's frame). */
+   * leave out its shadow lookups (a branch on a uniform, which llvmpipe skips: about 4 % of the demo's
+   * frame). */
   v_light = vec3(0.0);
   if (obj.options.x < 0.5) {
     v_light = lights_at(N, wp.xyz);

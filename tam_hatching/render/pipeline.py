@@ -711,8 +711,8 @@ class Drawer:
                 continue
             tex = gpu_textures.get_textures(it.tam, it.scheme, it.layout, it.threshold_seed)
             alpha_images = any(sf.alpha.src is not None for sf in it.slot_surfaces if sf.draw)
-            # Without a discard in the shader llvmpipe tests and writes depth before shading (a fifth of
-            # the demo's frame went to shading fragments hidden behind others).
+            # Without a discard in the shader llvmpipe tests and writes depth before shading (about 5 % of
+            # the demo's frame, measured with the caches cleared).
             opaque = all(sf.alpha.cuts_nothing for sf in it.slot_surfaces if sf.draw)
             sh = shaders.get_hatch_shader(
                 it.scheme,
