@@ -304,6 +304,8 @@ def geometry_key(mesh: Any) -> str | None:
             h.update(values.tobytes())
     except (RuntimeError, TypeError, AttributeError):
         return None
+    if getattr(mesh, "has_custom_normals", False) and "custom_normal" not in mesh.attributes:
+        return None  # custom normals outside the attributes (older Blender): not in the hash
     uv = [(layer.name, layer.active_render, layer.active) for layer in mesh.uv_layers]
     h.update(repr(uv).encode())
     return h.hexdigest()
