@@ -304,15 +304,24 @@ def mesh_key(obj: Any, settings: Any) -> tuple:
     return (obj.type, ptr, settings.uv_map, settings.modulation_uv_map)
 
 
-def geometry_mesh_key(obj: Any, settings: Any) -> tuple:
+def geometry_mesh_key(obj: Any, settings: Any, hashed: dict[int, str | None] | None = None) -> tuple:
     """A mesh key valid from one frame to the next: the evaluated mesh's content
     (``mesh_batches.geometry_key``), for ``render_frame``'s arrays kept between frames.  Each render
     evaluates a new depsgraph, so data pointers change every frame (and a freed mesh's address can come
     back for another one): objects whose mesh cannot be hashed (curves, text) keep the pointer key, which
-    ``render_frame`` drops after each frame.
+    ``render_frame`` drops after each frame.  ``hashed``: the frame's hashes by data pointer (instances of
+    one mesh hash it once).
     """
     data = obj.data if obj.type == "MESH" else None
-    geometry = mesh_batches.geometry_key(data) if data is not None else None
+    geometry = None
+    if data is not None:
+        ptr = data.as_pointer()
+        if hashed is None or ptr not in hashed:
+            geometry = mesh_batches.geometry_key(data)
+            if hashed is not None:
+                hashed[ptr] = geometry
+        else:
+            geometry = hashed[ptr]
     if geometry is None:
         return mesh_key(obj, settings)
     return ("geometry", geometry, len(obj.material_slots), settings.uv_map, settings.modulation_uv_map)
@@ -1039,7 +1048,8 @@ def render_frame(
     ss = int(s.supersample)
     w, h = width * ss, height * ss
     view = camera_view(depsgraph, camera, w, h)
-    items = collect_items(depsgraph, _RENDER_ARRAYS, key_fn=geometry_mesh_key)
+    hashed: dict[int, str | None] = {}  # pointers are valid within this frame's depsgraph only
+    items = collect_items(depsgraph, _RENDER_ARRAYS, key_fn=lambda obj, s: geometry_mesh_key(obj, s, hashed))
     drawn = {it.key for it in items if it.key[0] == "geometry"}
     for key in [k for k in _RENDER_ARRAYS if k not in drawn]:
         del _RENDER_ARRAYS[key]
