@@ -23,6 +23,7 @@ import numpy as np
 from ..core import pack, pack_cache
 from ..core.raster import LUMA
 from ..core.tam import Tam
+from ..nodes.assets import cache_dir
 from .shaders import CURVE_SIZE, LUT_SIZE, MAX_LEVELS
 
 CACHE_LIMIT = 12  # TAM uploads kept per process (a 64-tone 256^2 volume is ~5 MB of R8)
@@ -163,8 +164,6 @@ def _pack_folder() -> Path | None:
     """Where packed threshold and six-tone textures are cached: beside the built-in TAMs (so
     TAM_HATCHING_CACHE moves both), in a subfolder; None (no cache) where that cannot be had.
     """
-    from ..nodes.assets import cache_dir
-
     try:
         return cache_dir() / "packed"
     except OSError:
