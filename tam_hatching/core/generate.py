@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from .palette import palette_color, parse_palette
-from .raster import Canvas, Patch, coverage, stroke_image
+from .raster import Canvas, coverages, stroke_image
 from .strokes import Stroke, StrokeArrays
 from .styles import Candidates, StyleParams, propose, stroke_grain, style_params, width_profile
 from .tam import Tam, check_sizes, check_tones
@@ -75,55 +75,71 @@ class Cancelled(Exception):  # noqa: N818 (the user stopped the work: a signal, 
 
 
 class _Blurred:
-    """A level's darkness blurred at the scales of _SIGMAS (the sum of the blurred images), on a wrapped
+    """Every level's darkness blurred at the scales of _SIGMAS (the sum of the blurred images), on a wrapped
     grid of _CELL-texel cells, kept up to date stroke by stroke (each stroke's darkness is splatted with
-    the kernel).
+    the kernel). The levels' grids lie in one flat array, so that one call samples several levels.
     """
 
-    def __init__(self, size: int) -> None:
-        self.size = size
-        self.cell = min(_CELL, size)
-        self.n = size // self.cell
-        self.grid = np.zeros(self.n * self.n)
+    def __init__(self, sizes: Sequence[int]) -> None:
+        self.size = np.asarray(sizes, np.int64)
+        self.cell = np.minimum(_CELL, self.size)
+        self.n = self.size // self.cell
+        cells = self.n * self.n
+        self.base = np.cumsum(cells) - cells
+        self.flat = np.zeros(int(cells.sum()))
+        self.grids = [self.flat[b : b + c] for b, c in zip(self.base, cells, strict=True)]
+        self.kernels = [self._kernel(int(c)) for c in self.cell]
+
+    @staticmethod
+    def _kernel(cell: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         # Wider than the tile at the coarse levels: the kernel wraps, as the tile does.
-        r = int(np.ceil(2.5 * max(_SIGMAS) / self.cell))
+        r = int(np.ceil(2.5 * max(_SIGMAS) / cell))
         k = np.arange(-r, r + 1)
         yy, xx = np.meshgrid(k, k, indexing="ij")
-        d2 = (yy * yy + xx * xx) * float(self.cell) ** 2
+        d2 = (yy * yy + xx * xx) * float(cell) ** 2
         w = sum(np.exp(-0.5 * d2 / s**2) / (2 * np.pi * s**2) for s in _SIGMAS)  # per texel, each sums to 1
         keep = w > 1e-3 * w.max()
-        self.ky, self.kx, self.kw = yy[keep], xx[keep], w[keep]
+        return yy[keep], xx[keep], w[keep]
 
-    def add(self, index: np.ndarray, dark: np.ndarray) -> None:
-        n, c = self.n, self.cell
-        cells = (index // self.size // c) * n + (index % self.size) // c
+    def add(self, lv: int, index: np.ndarray, dark: np.ndarray) -> None:
+        n, c, size = int(self.n[lv]), int(self.cell[lv]), int(self.size[lv])
+        ky, kx, kw = self.kernels[lv]
+        cells = (index // size // c) * n + (index % size) // c
         per = np.bincount(cells, weights=dark, minlength=n * n)
-        hit = np.flatnonzero(per)
-        rows = (hit[:, None] // n + self.ky[None]) % n
-        cols = (hit[:, None] % n + self.kx[None]) % n
-        self.grid += np.bincount(
-            (rows * n + cols).ravel(), weights=(per[hit][:, None] * self.kw[None]).ravel(), minlength=n * n
+        # The cells the stroke touches (a zero sum among them splats zeros: the sums stay the same).
+        touched = np.zeros(n * n, bool)
+        touched[cells] = True
+        hit = np.flatnonzero(touched)
+        rows = (hit[:, None] // n + ky[None]) % n
+        cols = (hit[:, None] % n + kx[None]) % n
+        self.grids[lv] += np.bincount(
+            (rows * n + cols).ravel(), weights=(per[hit][:, None] * kw[None]).ravel(), minlength=n * n
         )
 
-    def at_cells(self, n: int) -> np.ndarray:
-        """The blurred darkness at the cell centres of an n x n grid (flat), as `sample` gives it."""
-        if n == self.n:
-            return self.grid
-        index, weight = _bilinear_taps(self.n, n)
-        return (self.grid[index] * weight).sum(axis=0)
+    def at_cells(self, lv: int, n: int) -> np.ndarray:
+        """Level lv's blurred darkness at the cell centres of an n x n grid (flat), as `sample` gives it."""
+        if n == self.n[lv]:
+            return self.grids[lv]
+        index, weight = _bilinear_taps(int(self.n[lv]), n)
+        return (self.grids[lv][index] * weight).sum(axis=0)
 
-    def sample(self, pts: np.ndarray) -> np.ndarray:
-        """Blurred darkness at tile points (..., 2), bilinear between cell centres."""
-        n = self.n
+    def sample(self, levels: Sequence[int], pts: np.ndarray) -> np.ndarray:
+        """Blurred darkness of each level at tile points (..., 2), bilinear between cell centres:
+        (len(levels), ...).
+        """
+        lv = np.asarray(levels)
+        shape = (-1,) + (1,) * (pts.ndim - 1)
+        n, base = self.n[lv].reshape(shape), self.base[lv].reshape(shape)
         x = pts[..., 0] * n - 0.5
         y = (1.0 - pts[..., 1]) * n - 0.5
         x0, y0 = np.floor(x), np.floor(y)
         fx, fy = x - x0, y - y0
         c0, r0 = x0.astype(np.int64) % n, y0.astype(np.int64) % n
         c1, r1 = (c0 + 1) % n, (r0 + 1) % n
-        g = self.grid
-        top = g[r0 * n + c0] * (1 - fx) + g[r0 * n + c1] * fx
-        bot = g[r1 * n + c0] * (1 - fx) + g[r1 * n + c1] * fx
+        r0, r1 = base + r0 * n, base + r1 * n
+        g = self.flat
+        top = g[r0 + c0] * (1 - fx) + g[r0 + c1] * fx
+        bot = g[r1 + c0] * (1 - fx) + g[r1 + c1] * fx
         return top * (1 - fy) + bot * fy
 
 
@@ -141,9 +157,7 @@ def _length_scale(p: StyleParams, canvases: Sequence[Canvas], active: Sequence[i
     return float(np.clip(scale, _MIN_LENGTH_SCALE, 1.0))
 
 
-def _centres(
-    rng: np.random.Generator, n: int, blurred: Sequence[_Blurred], active: Sequence[int]
-) -> np.ndarray:
+def _centres(rng: np.random.Generator, n: int, blurred: _Blurred, active: Sequence[int]) -> np.ndarray:
     """Candidate centres: the n lightest of _CENTRE_POOL * n random points (blurred darkness summed over the
     active levels), so candidates start in the gaps rather than anywhere; a share _HOLE of them start
     within a cell of the lightest cell of the finest active level's grid (at most _HOLE_CELLS across;
@@ -152,15 +166,23 @@ def _centres(
     pts = rng.random((n * _CENTRE_POOL, 2))
     if n == 1 or _CENTRE_POOL == 1:
         return pts[:n]
-    dark = sum(blurred[lv].sample(pts) for lv in active)
+    dark = _level_sum(blurred.sample(active, pts))
     out = pts[np.argsort(dark, kind="stable")[:n]]
-    cells = min(blurred[active[0]].n, _HOLE_CELLS)
-    grid = sum(blurred[lv].at_cells(cells) for lv in active)
+    cells = min(int(blurred.n[active[0]]), _HOLE_CELLS)
+    grid = _level_sum([blurred.at_cells(lv, cells) for lv in active])
     row, col = divmod(int(np.argmin(grid)), cells)
     h = max(1, round(_HOLE * n))
     hole = np.array([(col + 0.5) / cells, 1.0 - (row + 0.5) / cells])
     out[:h] = (hole + (rng.random((h, 2)) - 0.5) / cells) % 1.0
     return out
+
+
+def _level_sum(per_level: Sequence[np.ndarray] | np.ndarray) -> np.ndarray:
+    """The sum over levels, added level by level in order (the same floats whatever the batching)."""
+    total = per_level[0]
+    for x in per_level[1:]:
+        total = total + x
+    return total
 
 
 @cache
@@ -181,7 +203,7 @@ def _bilinear_taps(n_from: int, n_to: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _fit(
-    p: StyleParams, cand: Candidates, blurred: Sequence[_Blurred], active: Sequence[int], target: float
+    p: StyleParams, cand: Candidates, blurred: _Blurred, active: Sequence[int], target: float
 ) -> Candidates:
     """Each candidate cut back to the stretch around its centre that runs through a gap: it ends where the
     blurred darkness along it (the mean over the active levels) first passes the target on either side,
@@ -199,7 +221,7 @@ def _fit(
     f = (s - i)[None, :, None]
     line = pts[:, i] + f * (pts[:, i + 1] - pts[:, i])
     # The blurred grid sums len(_SIGMAS) blurs that each keep the mean: this is local darkness.
-    local = np.sum([blurred[lv].sample(line) for lv in active], axis=0) / (len(active) * len(_SIGMAS))
+    local = blurred.sample(active, line).sum(axis=0) / (len(active) * len(_SIGMAS))
     blocked = local > target
     mid = k // 2
     keep = max(1, round(_FIT_MIN * mid))
@@ -221,8 +243,8 @@ def _fit(
 
 def _score(
     cand: Candidates,
-    canvases: Sequence[Canvas],
-    blurred: Sequence[_Blurred],
+    canvases: _Canvases,
+    blurred: _Blurred,
     active: Sequence[int],
     target: float,
 ) -> np.ndarray:
@@ -243,7 +265,7 @@ def _score(
         )
     else:
         seg_len = np.linalg.norm(np.diff(pts, axis=1), axis=-1).sum(axis=1).max()
-        k = int(np.clip(np.ceil(seg_len * canvases[active[0]].size / _STEP), 4, 48))
+        k = int(np.clip(np.ceil(seg_len * canvases.size[active[0]] / _STEP), 4, 48))
         u = np.linspace(0.0, m - 1, k)
         i = np.minimum(u.astype(int), m - 2)
         f = (u - i)[None, :, None]
@@ -258,17 +280,33 @@ def _score(
         across = np.array([-1.0, 0.0, 1.0])[None, None, :] * (0.5 * w + _NEAR)[:, :, None]
         across[:, :, 1] = 0.0
         offsets = normal[:, :, None, :] * across[..., None]
-    centre4, gap_pts = centre[:, :, None, :], centre[:, ::2]
+    centre4, gap_pts = centre[None, :, :, None, :], centre[:, ::2]
+    lv = np.asarray(active)
+    size = canvases.size[lv].reshape(-1, 1, 1, 1)
+    col = np.floor(centre4[..., 0] * size + offsets[..., 0]).astype(np.int64) % size
+    row = np.floor((1.0 - centre4[..., 1]) * size - offsets[..., 1]).astype(np.int64) % size
+    paper = canvases.light[canvases.base[lv].reshape(-1, 1, 1, 1) + row * size + col]
+    paper = paper.reshape(len(lv), n, -1).mean(axis=2)
+    # Lighter surroundings win: among candidates that all land on paper, the one in the widest gap.
+    gap = blurred.sample(active, gap_pts).reshape(len(lv), n, -1).mean(axis=2)
     total = np.zeros(n)
-    for lev in active:
-        c = canvases[lev]
-        size = c.size
-        col = np.floor(centre4[..., 0] * size + offsets[..., 0]).astype(np.int64) % size
-        row = np.floor((1.0 - centre4[..., 1]) * size - offsets[..., 1]).astype(np.int64) % size
-        total += c.light[row, col].reshape(n, -1).mean(axis=1)
-        # Lighter surroundings win: among candidates that all land on paper, the one in the widest gap.
-        total -= _GAP_WEIGHT * blurred[lev].sample(gap_pts).reshape(n, -1).mean(axis=1) / max(target, 0.05)
+    for a, b in zip(paper, gap, strict=True):
+        total += a
+        total -= _GAP_WEIGHT * b / max(target, 0.05)
     return total
+
+
+class _Canvases(list[Canvas]):
+    """The levels' canvases, their luma in one flat array (so that one call looks at several levels)."""
+
+    def __init__(self, sizes: Sequence[int], channels: int, mode: str) -> None:
+        self.size = np.asarray(sizes, np.int64)
+        self.base = np.cumsum(self.size**2) - self.size**2
+        self.light = np.ones(int((self.size**2).sum()), np.float32)
+        super().__init__(
+            Canvas(s, channels, mode, light=self.light[b : b + s * s].reshape(s, s))
+            for s, b in zip(sizes, self.base, strict=True)
+        )
 
 
 def generate(
@@ -290,8 +328,8 @@ def generate(
         raise ValueError(f"candidates must be between 1 and {MAX_CANDIDATES}, got {candidates}")
     pal = parse_palette(palette)
     channels = 1 if pal is None else 3
-    canvases = [Canvas(s, channels, params.compositing) for s in size_t]
-    blurred = [_Blurred(s) for s in size_t]
+    canvases = _Canvases(size_t, channels, params.compositing)
+    blurred = _Blurred(size_t)
     image = stroke_image(params.image) if params.image else None
     n_lev, n_tones = len(size_t), len(tone_arr)
     images = [np.empty((n_tones, s, s) + ((3,) if pal is not None else ()), np.uint8) for s in size_t]
@@ -355,8 +393,8 @@ def generate(
 
 def _commit(
     stroke: Stroke,
-    canvases: Sequence[Canvas],
-    blurred: Sequence[_Blurred],
+    canvases: _Canvases,
+    blurred: _Blurred,
     active: list[int],
     done: np.ndarray,
     target: float,
@@ -369,11 +407,12 @@ def _commit(
     Returns that coarsest level, or None when every active level is better off without the stroke
     (those levels are then marked done for this column).
     """
+    patches = coverages(stroke, [c.size for c in canvases[: max(active) + 1]], grain, image)
     trials: dict[int, tuple] = {}
 
     def trial(lv: int) -> tuple:
         if lv not in trials:
-            patch = coverage(stroke, canvases[lv].size, grain, image)
+            patch = patches[lv]
             trials[lv] = (patch, *canvases[lv].trial(patch, stroke.color[: canvases[lv].values.shape[-1]]))
         return trials[lv]
 
@@ -391,14 +430,10 @@ def _commit(
             area = float(patch.alpha.sum())
             if lv in active and area > 0:
                 recent[lv].append(gain * canvases[lv].size ** 2 / area)
-            _add_darkness(blurred[lv], canvases[lv], patch, new_light)
+            blurred.add(lv, patch.index, canvases[lv].light.reshape(-1)[patch.index] - new_light)
             canvases[lv].commit(patch, new, new_light, gain)
         return start
     return None
-
-
-def _add_darkness(blurred: _Blurred, canvas: Canvas, patch: Patch, new_light: np.ndarray) -> None:
-    blurred.add(patch.index, canvas.light.reshape(-1)[patch.index] - new_light)
 
 
 def _first_columns(levels: list[int], columns: list[int], n_lev: int, n_tones: int) -> np.ndarray:

@@ -11,6 +11,7 @@ along the stroke: its x axis along the path, its y axis across the width), are t
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from itertools import pairwise
@@ -99,13 +100,15 @@ def outline(stroke: Stroke, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return lerp(xy), lerp(hw), lerp(op), along
 
 
-def _pairs(xy: np.ndarray, hw: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _pairs(
+    xy: np.ndarray, hw: np.ndarray, sa: np.ndarray, sb: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Every (pixel, segment) pair where the pixel lies in the segment's box, grown by the half width and a
-    pixel: no segment outside that box reaches the pixel. Returns segment index, pixel x, pixel y.
+    pixel: no segment outside that box reaches the pixel. Segment j runs from point sa[j] to sb[j] (the same
+    point for a dot). Returns segment index, pixel x, pixel y.
     """
-    a = xy if len(xy) == 1 else xy[:-1]
-    b = xy if len(xy) == 1 else xy[1:]
-    r = (hw if len(xy) == 1 else np.maximum(hw[:-1], hw[1:])) + 1.0
+    a, b = xy[sa], xy[sb]
+    r = np.maximum(hw[sa], hw[sb]) + 1.0
     lo = np.floor(np.minimum(a, b) - r[:, None]).astype(np.int64)
     hi = np.ceil(np.maximum(a, b) + r[:, None]).astype(np.int64)
     ext = hi - lo
@@ -137,24 +140,26 @@ def _segment_field(
     hw: np.ndarray,
     op: np.ndarray,
     along: np.ndarray,
+    sa: np.ndarray,
+    sb: np.ndarray,
     seg: np.ndarray,
     image: np.ndarray | None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Distance from (x, y) to segment `seg`'s centre line less its half width, and the ink it leaves
-    in the pixel centred there: coverage times opacity (times the stroke image where given).
+    """Distance from (x, y) to segment `seg`'s centre line (from point sa[seg] to sb[seg]) less its half
+    width, and the ink it leaves in the pixel centred there: coverage times opacity (times the stroke image
+    where given).
     """
-    n = len(xy)
-    d = xy[1:] - xy[:-1] if n > 1 else np.zeros((1, 2))
+    d = xy[sb] - xy[sa]
     l2 = (d * d).sum(axis=1)
     ln = np.sqrt(np.where(l2 > 0, l2, 1.0))
     sx, sy, sl2 = d[seg, 0], d[seg, 1], l2[seg]
-    rx, ry = x - xy[seg, 0], y - xy[seg, 1]
+    ia, ib = sa[seg], sb[seg]
+    rx, ry = x - xy[ia, 0], y - xy[ia, 1]
     tr = (rx * sx + ry * sy) / np.where(sl2 > 0, sl2, 1.0)
     t = np.clip(tr, 0.0, 1.0)
     ex, ey = rx - t * sx, ry - t * sy
     dist = np.hypot(ex, ey)
-    ib = np.minimum(seg + 1, n - 1)
-    h = hw[seg] + t * (hw[ib] - hw[seg])
+    h = hw[ia] + t * (hw[ib] - hw[ia])
     cov = np.zeros_like(dist)
     near = dist < h + 0.71  # farther than half a pixel's diagonal beyond the edge: no ink
     inner = near & (sl2 > 0) & (tr > 0) & (tr < 1)
@@ -174,9 +179,9 @@ def _segment_field(
         ax, ay = np.abs(ex[cap]) / dc, np.abs(ey[cap]) / dc
         hc = h[cap]
         cov[cap] = np.minimum(_area(hc - dist[cap], np.maximum(ax, ay), np.minimum(ax, ay)), np.pi * hc * hc)
-    ink = cov * (op[seg] + t * (op[ib] - op[seg]))
+    ink = cov * (op[ia] + t * (op[ib] - op[ia]))
     if image is not None:
-        u = along[seg] + t * (along[ib] - along[seg])
+        u = along[ia] + t * (along[ib] - along[ia])
         side = np.where(inner, (sx * ey - sy * ex) / ln[seg], 0.0)  # image rows run across the path
         ink = ink * _bilinear(image, u, 0.5 + 0.5 * side / np.maximum(h, 1e-6))
     return dist - h, ink
@@ -207,21 +212,49 @@ def _grain(index: np.ndarray, seed: int) -> np.ndarray:
 
 def coverage(stroke: Stroke, size: int, grain: float = 0.0, image: np.ndarray | None = None) -> Patch:
     """Anti-aliased coverage of a stroke on a size x size toroidal tile (`image`: see stroke_image)."""
-    xy, hw, op, along = outline(stroke, size)
-    seg, px, py = _pairs(xy, hw, size)
-    _, ink = _segment_field(px + 0.5, py + 0.5, xy, hw, op, along, seg, image)
+    return coverages(stroke, (size,), grain, image)[0]
+
+
+def coverages(
+    stroke: Stroke, sizes: Sequence[int], grain: float = 0.0, image: np.ndarray | None = None
+) -> list[Patch]:
+    """coverage() of one stroke at several sizes, in one pass over all their pixels (the cost of a stroke
+    is mostly per call, not per pixel).
+    """
+    parts = [outline(stroke, s) for s in sizes]
+    counts = np.array([len(p[0]) for p in parts])
+    first = np.cumsum(counts) - counts  # each size's first point in the joined arrays
+    xy, hw, op, along = (np.concatenate([p[k] for p in parts]) for k in range(4))
+    if counts[0] == 1:  # dots: one point and one "segment" per size
+        sa = sb = first
+        level = np.arange(len(sizes))
+    else:
+        sa = np.concatenate([f + np.arange(c - 1) for f, c in zip(first, counts, strict=True)])
+        sb = sa + 1
+        level = np.repeat(np.arange(len(sizes)), counts - 1)
+    seg, px, py = _pairs(xy, hw, sa, sb)
+    _, ink = _segment_field(px + 0.5, py + 0.5, xy, hw, op, along, sa, sb, seg, image)
     # Pairs to pixels of the tile: each pixel as dark as its darkest segment; strokes that overlap
-    # themselves through the wrap meet in the same pixel.
-    flat = (py % size) * size + (px % size)
+    # themselves through the wrap meet in the same pixel. Sizes are kept apart by an offset per size.
+    size = np.asarray(sizes, np.int64)
+    base = np.cumsum(size * size) - size * size
+    lv = level[seg]
+    sz = size[lv]
+    flat = (py % sz) * sz + (px % sz) + base[lv]
     order = np.argsort(flat, kind="stable")
     flat = flat[order]
     starts = np.flatnonzero(np.r_[True, flat[1:] != flat[:-1]])
     alpha = np.maximum.reduceat(ink[order], starts).astype(np.float32)
-    index = flat[starts]
-    if grain > 0:
-        alpha *= 1.0 - grain * _grain(index, stroke.order + 1)
-    nz = alpha > 0
-    return Patch(index[nz], alpha[nz], size)
+    flat = flat[starts]
+    cut = np.searchsorted(flat, base[1:])
+    out = []
+    for s, b, idx, a in zip(sizes, base, np.split(flat, cut), np.split(alpha, cut), strict=True):
+        index = idx - b
+        if grain > 0:
+            a = a * (1.0 - grain * _grain(index, stroke.order + 1))
+        nz = a > 0
+        out.append(Patch(index[nz], a[nz], s))
+    return out
 
 
 def composite(values: np.ndarray, alpha: np.ndarray, ink: np.ndarray, mode: str) -> np.ndarray:
@@ -249,13 +282,15 @@ def luma(values: np.ndarray) -> np.ndarray:
 class Canvas:
     """One resolution level of a TAM under construction (float values, 1 = paper)."""
 
-    def __init__(self, size: int, channels: int, mode: str) -> None:
+    def __init__(self, size: int, channels: int, mode: str, light: np.ndarray | None = None) -> None:
+        """`light`: a (size, size) float32 array of ones to keep the luma in (a view into a larger one)."""
         if mode not in MODES:
             raise ValueError(f"unknown compositing mode {mode!r} (choose from {', '.join(MODES)})")
         self.size = size
         self.mode = mode
         self.values = np.ones((size, size, channels), np.float32)
-        self.light = np.ones((size, size), np.float32)  # luma, kept in step for scoring
+        # Luma, kept in step for scoring.
+        self.light = np.ones((size, size), np.float32) if light is None else light
         self.darkness_sum = 0.0
 
     @property
