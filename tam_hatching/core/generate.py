@@ -89,6 +89,8 @@ class _Blurred:
         self.flat = np.zeros(int(cells.sum()))
         self.grids = [self.flat[b : b + c] for b, c in zip(self.base, cells, strict=True)]
         self.kernels = [self._kernel(int(c)) for c in self.cell]
+        # Sizes are powers of two (check_sizes), so are the grids: wrapping is a bit mask.
+        self.mask = self.n - 1
 
     @staticmethod
     def _kernel(cell: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -104,16 +106,19 @@ class _Blurred:
     def add(self, lv: int, index: np.ndarray, dark: np.ndarray) -> None:
         n, c, size = int(self.n[lv]), int(self.cell[lv]), int(self.size[lv])
         ky, kx, kw = self.kernels[lv]
-        cells = (index // size // c) * n + (index % size) // c
+        bits, cbits = size.bit_length() - 1, c.bit_length() - 1  # powers of two: shifts divide
+        cells = ((index >> (bits + cbits)) << (bits - cbits)) | ((index & (size - 1)) >> cbits)
         per = np.bincount(cells, weights=dark, minlength=n * n)
         # The cells the stroke touches (a zero sum among them splats zeros: the sums stay the same).
         touched = np.zeros(n * n, bool)
         touched[cells] = True
         hit = np.flatnonzero(touched)
-        rows = (hit[:, None] // n + ky[None]) % n
-        cols = (hit[:, None] % n + kx[None]) % n
+        rows = ((hit >> (bits - cbits))[:, None] + ky[None]) & (n - 1)
+        cols = ((hit & (n - 1))[:, None] + kx[None]) & (n - 1)
         self.grids[lv] += np.bincount(
-            (rows * n + cols).ravel(), weights=(per[hit][:, None] * kw[None]).ravel(), minlength=n * n
+            ((rows << (bits - cbits)) | cols).ravel(),
+            weights=(per[hit][:, None] * kw[None]).ravel(),
+            minlength=n * n,
         )
 
     def at_cells(self, lv: int, n: int) -> np.ndarray:
@@ -129,13 +134,13 @@ class _Blurred:
         """
         lv = np.asarray(levels)
         shape = (-1,) + (1,) * (pts.ndim - 1)
-        n, base = self.n[lv].reshape(shape), self.base[lv].reshape(shape)
+        n, base, mask = self.n[lv].reshape(shape), self.base[lv].reshape(shape), self.mask[lv].reshape(shape)
         x = pts[..., 0] * n - 0.5
         y = (1.0 - pts[..., 1]) * n - 0.5
         x0, y0 = np.floor(x), np.floor(y)
         fx, fy = x - x0, y - y0
-        c0, r0 = x0.astype(np.int64) % n, y0.astype(np.int64) % n
-        c1, r1 = (c0 + 1) % n, (r0 + 1) % n
+        c0, r0 = x0.astype(np.int64) & mask, y0.astype(np.int64) & mask
+        c1, r1 = (c0 + 1) & mask, (r0 + 1) & mask
         r0, r1 = base + r0 * n, base + r1 * n
         g = self.flat
         top = g[r0 + c0] * (1 - fx) + g[r0 + c1] * fx
@@ -283,8 +288,8 @@ def _score(
     centre4, gap_pts = centre[None, :, :, None, :], centre[:, ::2]
     lv = np.asarray(active)
     size = canvases.size[lv].reshape(-1, 1, 1, 1)
-    col = np.floor(centre4[..., 0] * size + offsets[..., 0]).astype(np.int64) % size
-    row = np.floor((1.0 - centre4[..., 1]) * size - offsets[..., 1]).astype(np.int64) % size
+    col = np.floor(centre4[..., 0] * size + offsets[..., 0]).astype(np.int64) & (size - 1)
+    row = np.floor((1.0 - centre4[..., 1]) * size - offsets[..., 1]).astype(np.int64) & (size - 1)
     paper = canvases.light[canvases.base[lv].reshape(-1, 1, 1, 1) + row * size + col]
     paper = paper.reshape(len(lv), n, -1).mean(axis=2)
     # Lighter surroundings win: among candidates that all land on paper, the one in the widest gap.
