@@ -145,9 +145,9 @@ def _segment_field(
     seg: np.ndarray,
     image: np.ndarray | None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Distance from (x, y) to segment `seg`'s centre line (from point sa[seg] to sb[seg]) less its half
-    width, and the ink it leaves in the pixel centred there: coverage times opacity (times the stroke image
-    where given).
+    """The ink that segment `seg` (from point sa[seg] to sb[seg]) leaves in the pixel centred at (x, y):
+    coverage times opacity (times the stroke image where given). Returns the pairs that get any (a boolean
+    mask) and their ink; the others get none.
     """
     d = xy[sb] - xy[sa]
     l2 = (d * d).sum(axis=1)
@@ -160,10 +160,14 @@ def _segment_field(
     ex, ey = rx - t * sx, ry - t * sy
     dist = np.hypot(ex, ey)
     h = hw[ia] + t * (hw[ib] - hw[ia])
-    cov = np.zeros_like(dist)
     near = dist < h + 0.71  # farther than half a pixel's diagonal beyond the edge: no ink
-    inner = near & (sl2 > 0) & (tr > 0) & (tr < 1)
-    cap = near & ~inner
+    # From here on only the pairs near the stroke (most of the boxes' pixels are not).
+    seg, ia, ib, sx, sy, sl2, tr, t, ex, ey, dist, h = (
+        v[near] for v in (seg, ia, ib, sx, sy, sl2, tr, t, ex, ey, dist, h)
+    )
+    cov = np.zeros_like(dist)
+    inner = (sl2 > 0) & (tr > 0) & (tr < 1)
+    cap = ~inner
     if inner.any():
         # Inside the segment the edges are the two lines at +-h along its normal.
         nx, ny = -d[:, 1] / ln, d[:, 0] / ln
@@ -184,7 +188,7 @@ def _segment_field(
         u = along[ia] + t * (along[ib] - along[ia])
         side = np.where(inner, (sx * ey - sy * ex) / ln[seg], 0.0)  # image rows run across the path
         ink = ink * _bilinear(image, u, 0.5 + 0.5 * side / np.maximum(h, 1e-6))
-    return dist - h, ink
+    return near, ink
 
 
 def _bilinear(img: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -233,7 +237,8 @@ def coverages(
         sb = sa + 1
         level = np.repeat(np.arange(len(sizes)), counts - 1)
     seg, px, py = _pairs(xy, hw, sa, sb)
-    _, ink = _segment_field(px + 0.5, py + 0.5, xy, hw, op, along, sa, sb, seg, image)
+    near, ink = _segment_field(px + 0.5, py + 0.5, xy, hw, op, along, sa, sb, seg, image)
+    seg, px, py = seg[near], px[near], py[near]
     # Pairs to pixels of the tile: each pixel as dark as its darkest segment; strokes that overlap
     # themselves through the wrap meet in the same pixel. Sizes are kept apart by an offset per size.
     size = np.asarray(sizes, np.int64)
