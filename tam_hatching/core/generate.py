@@ -207,6 +207,29 @@ def _bilinear_taps(n_from: int, n_to: int) -> tuple[np.ndarray, np.ndarray]:
     return index, weight
 
 
+@cache
+def _along(m: int, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Positions evenly spaced along a polyline of m points (k of them, in points), with the segment each
+    lies in and the fraction (1, k, 1) along it.
+    """
+    s = np.linspace(0.0, m - 1, k)
+    i = np.minimum(s.astype(int), m - 2)
+    out = s, i, (s - i)[None, :, None]
+    for a in out:
+        a.setflags(write=False)  # shared between calls
+    return out
+
+
+@cache
+def _unit(m: int) -> np.ndarray:
+    u = np.linspace(0.0, 1.0, m)
+    u.setflags(write=False)
+    return u
+
+
+_width_profile = cache(width_profile)
+
+
 def _fit(
     p: StyleParams, cand: Candidates, blurred: _Blurred, active: Sequence[int], target: float
 ) -> Candidates:
@@ -221,9 +244,7 @@ def _fit(
     if m == 1:
         return cand
     k = _FIT_SAMPLES
-    s = np.linspace(0.0, m - 1, k)  # sample positions in polyline points
-    i = np.minimum(s.astype(int), m - 2)
-    f = (s - i)[None, :, None]
+    s, i, f = _along(m, k)
     line = pts[:, i] + f * (pts[:, i + 1] - pts[:, i])
     # The blurred grid sums len(_SIGMAS) blurs that each keep the mean: this is local darkness.
     local = blurred.sample(active, line).sum(axis=0) / (len(active) * len(_SIGMAS))
@@ -236,12 +257,12 @@ def _fit(
     lo = np.clip(np.minimum(lo, mid - keep), 0, k - 1)
     hi = np.clip(np.maximum(hi, mid + keep), 0, k - 1)
     a, b = s[lo], s[hi]
-    u = a[:, None] + (b - a)[:, None] * np.linspace(0.0, 1.0, m)[None, :]
+    u = a[:, None] + (b - a)[:, None] * _unit(m)[None, :]
     j = np.minimum(u.astype(int), m - 2)
     g = (u - j)[..., None]
     rows = np.arange(n)[:, None]
     cut = pts[rows, j] + g * (pts[rows, j + 1] - pts[rows, j])
-    profile = width_profile(p, m)
+    profile = _width_profile(p, m)
     full = cand.widths[:, m // 2] / profile[m // 2]
     return Candidates(cut, full[:, None] * profile[None, :], cand.opacity)
 
@@ -271,9 +292,7 @@ def _score(
     else:
         seg_len = np.linalg.norm(np.diff(pts, axis=1), axis=-1).sum(axis=1).max()
         k = int(np.clip(np.ceil(seg_len * canvases.size[active[0]] / _STEP), 4, 48))
-        u = np.linspace(0.0, m - 1, k)
-        i = np.minimum(u.astype(int), m - 2)
-        f = (u - i)[None, :, None]
+        _, i, f = _along(m, k)
         a, b = pts[:, i], pts[:, i + 1]
         centre = a + f * (b - a)
         tangent = b - a
