@@ -103,22 +103,36 @@ def outline(stroke: Stroke, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
 def _pairs(
     xy: np.ndarray, hw: np.ndarray, sa: np.ndarray, sb: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every (pixel, segment) pair where the pixel lies in the segment's box, grown by the half width and a
-    pixel: no segment outside that box reaches the pixel. Segment j runs from point sa[j] to sb[j] (the same
-    point for a dot). Returns segment index, pixel x, pixel y.
+    """(pixel, segment) pairs that hold every pixel a segment can reach: those in the segment's box, grown
+    by the half width and a pixel, whose centre lies nearer the segment's line than the half width and
+    half a pixel's diagonal (see _segment_field), found row by row. Segment j runs from point sa[j] to
+    sb[j] (the same point for a dot). Returns segment index, pixel x, pixel y.
     """
     a, b = xy[sa], xy[sb]
     r = np.maximum(hw[sa], hw[sb]) + 1.0
     lo = np.floor(np.minimum(a, b) - r[:, None]).astype(np.int64)
     hi = np.ceil(np.maximum(a, b) + r[:, None]).astype(np.int64)
-    ext = hi - lo
-    bw, bh = int(ext[:, 0].max()), int(ext[:, 1].max())
-    ox, oy = np.meshgrid(np.arange(bw), np.arange(bh))
-    px = lo[:, 0, None] + ox.ravel()[None, :]
-    py = lo[:, 1, None] + oy.ravel()[None, :]
-    keep = (px < hi[:, 0, None]) & (py < hi[:, 1, None])
-    seg = np.broadcast_to(np.arange(len(a))[:, None], px.shape)[keep]
-    return seg, px[keep], py[keep]
+    rows = hi[:, 1] - lo[:, 1]
+    sr = np.repeat(np.arange(len(a)), rows)  # (segment, row) pairs
+    y = lo[sr, 1] + np.arange(len(sr)) - np.repeat(np.cumsum(rows) - rows, rows)
+    # The band |n.(p - a)| < reach about the segment's line, on the row's pixel centres: an interval in x
+    # (a hundredth of a pixel wider, against rounding).
+    reach = (r - 1.0 + 0.72)[sr]
+    d = b - a
+    ln = np.hypot(d[:, 0], d[:, 1])
+    nx = -d[:, 1] / np.where(ln > 0, ln, 1.0)
+    ny = d[:, 0] / np.where(ln > 0, ln, 1.0)
+    slanted = np.abs(nx[sr]) > 1e-6
+    nxs = np.where(slanted, nx[sr], 1.0)
+    mid = (nx * a[:, 0] + ny * a[:, 1])[sr] - ny[sr] * (y + 0.5)  # nx * x of the line's point on the row
+    e1, e2 = (mid - reach) / nxs, (mid + reach) / nxs
+    x0 = np.where(slanted, np.maximum(lo[sr, 0], np.ceil(np.minimum(e1, e2) - 0.51)), lo[sr, 0])
+    x1 = np.where(slanted, np.minimum(hi[sr, 0], np.floor(np.maximum(e1, e2) - 0.49) + 1), hi[sr, 0])
+    x0 = x0.astype(np.int64)
+    cols = np.maximum(x1.astype(np.int64) - x0, 0)
+    seg = np.repeat(sr, cols)
+    px = np.repeat(x0, cols) + np.arange(len(seg)) - np.repeat(np.cumsum(cols) - cols, cols)
+    return seg, px, np.repeat(y, cols)
 
 
 def _area(u: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
