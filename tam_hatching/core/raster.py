@@ -72,32 +72,43 @@ def stroke_image(path: str) -> np.ndarray:
     return np.ascontiguousarray(ink)
 
 
-def outline(stroke: Stroke, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The stroke in pixel coordinates at a level: points (n, 2) as (x right, y down), half widths,
-    opacity and arc-length fraction (0 at the start, 1 at the end), split into pieces of <= _PIECE texels.
+def outlines(
+    stroke: Stroke, sizes: Sequence[int]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The stroke in pixel coordinates at each size, one after the other: points (n, 2) as (x right,
+    y down), half widths, opacity and arc-length fraction (0 at the start, 1 at the end), split into pieces
+    of <= _PIECE texels; and the number of points at each size.
     """
+    n_sizes = len(sizes)
+    size = np.asarray(sizes, np.float64)[:, None]
     pts = stroke.points - np.floor(stroke.points[0])  # wrap the stroke so it starts inside the tile
-    xy = np.column_stack([pts[:, 0] * size, (1.0 - pts[:, 1]) * size])
-    hw, op = stroke.widths * 0.5, stroke.opacity
-    if len(xy) == 1:
-        return xy, hw, op, np.zeros(1)
-    seg = np.linalg.norm(np.diff(xy, axis=0), axis=1)
+    m = len(pts)
+    xy = np.stack([pts[:, 0] * size, (1.0 - pts[:, 1]) * size], axis=-1)  # (sizes, m, 2)
+    hw, op = np.tile(stroke.widths * 0.5, n_sizes), np.tile(stroke.opacity, n_sizes)
+    if m == 1:
+        return xy.reshape(-1, 2), hw, op, np.zeros(n_sizes), np.ones(n_sizes, np.int64)
+    seg = np.linalg.norm(np.diff(xy, axis=1), axis=2)
     pieces = np.maximum(np.ceil(seg / _PIECE).astype(np.int64), 1)
-    # Parameter of every point: segment i, fraction f in [0, 1).
-    i = np.repeat(np.arange(len(seg)), pieces)
-    first = np.repeat(np.cumsum(pieces) - pieces, pieces)
-    f = (np.arange(len(i)) - first) / pieces[i]
-    i = np.append(i, len(seg) - 1)
-    f = np.append(f, 1.0)
+    # Parameter of every point: segment i, fraction f in [0, 1); and a last one per size, at f = 1 on its
+    # last segment.
+    ends = np.ones((n_sizes, 1), np.int64)
+    per = np.concatenate([pieces, ends], axis=1).ravel()
+    start = np.concatenate([np.arange(m - 1), [m - 2]])[None, :] + m * np.arange(n_sizes)[:, None]
+    i = np.repeat(start.ravel(), per)
+    f = (np.arange(len(i)) - np.repeat(np.cumsum(per) - per, per)) / np.repeat(per, per)
+    f[np.cumsum(pieces.sum(axis=1) + 1) - 1] = 1.0
 
     def lerp(a: np.ndarray) -> np.ndarray:
         fa = f.reshape((-1,) + (1,) * (a.ndim - 1))
         return a[i] + fa * (a[i + 1] - a[i])
 
-    arc = np.concatenate([[0.0], np.cumsum(seg)])
-    total = arc[-1]
-    along = lerp(arc) / total if total > 0 else np.linspace(0.0, 1.0, len(i))
-    return lerp(xy), lerp(hw), lerp(op), along
+    counts = pieces.sum(axis=1) + 1
+    arc = np.concatenate([np.zeros((n_sizes, 1)), np.cumsum(seg, axis=1)], axis=1)
+    total = np.repeat(arc[:, -1], counts)
+    along = lerp(arc.ravel()) / np.where(total > 0, total, 1.0)
+    if not np.all(total > 0):  # a stroke of no length: the fraction by point
+        along = np.concatenate([np.linspace(0.0, 1.0, c) for c in counts])
+    return lerp(xy.reshape(-1, 2)), lerp(hw), lerp(op), along, counts
 
 
 def _pairs(
@@ -239,10 +250,8 @@ def coverages(
     """coverage() of one stroke at several sizes, in one pass over all their pixels (the cost of a stroke
     is mostly per call, not per pixel).
     """
-    parts = [outline(stroke, s) for s in sizes]
-    counts = np.array([len(p[0]) for p in parts])
+    xy, hw, op, along, counts = outlines(stroke, sizes)
     first = np.cumsum(counts) - counts  # each size's first point in the joined arrays
-    xy, hw, op, along = (np.concatenate([p[k] for p in parts]) for k in range(4))
     if counts[0] == 1:  # dots: one point and one "segment" per size
         sa = sb = first
         level = np.arange(len(sizes))
