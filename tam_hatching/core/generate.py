@@ -43,6 +43,7 @@ _NEAR = 1.0
 # spaced strokes less evenly at the 4-texel scale of the spacing measure (0.041 against 0.038).
 _SIGMAS = (2.0, 4.0, 8.0)
 _CELL = 4  # texels per cell of the blurred grid
+_FLIP = np.array([1.0, -1.0])  # tile offsets (u, v) to texel offsets (column, row)
 _GAP_WEIGHT = 10.0  # weight of the blurred darkness around a candidate against its ink on paper
 _CENTRE_POOL = 4  # candidates start at the lightest of this many random points per candidate
 _HOLE = 0.5  # share of the candidates that start in the largest hole (see _centres)
@@ -135,12 +136,14 @@ class _Blurred:
         lv = np.asarray(levels)
         shape = (-1,) + (1,) * (pts.ndim - 1)
         n, base, mask = self.n[lv].reshape(shape), self.base[lv].reshape(shape), self.mask[lv].reshape(shape)
-        x = pts[..., 0] * n - 0.5
-        y = (1.0 - pts[..., 1]) * n - 0.5
-        x0, y0 = np.floor(x), np.floor(y)
-        fx, fy = x - x0, y - y0
-        c0, r0 = x0.astype(np.int64) & mask, y0.astype(np.int64) & mask
-        c1, r1 = (c0 + 1) & mask, (r0 + 1) & mask
+        # x and y side by side in the last axis: half the calls.
+        q = np.stack([pts[..., 0], 1.0 - pts[..., 1]], axis=-1)
+        xy = q * n[..., None] - 0.5
+        xy0 = np.floor(xy)
+        fxy = xy - xy0
+        cr0 = xy0.astype(np.int64) & mask[..., None]
+        cr1 = (cr0 + 1) & mask[..., None]
+        fx, fy, c0, r0, c1, r1 = fxy[..., 0], fxy[..., 1], cr0[..., 0], cr0[..., 1], cr1[..., 0], cr1[..., 1]
         r0, r1 = base + r0 * n, base + r1 * n
         g = self.flat
         top = g[r0 + c0] * (1 - fx) + g[r0 + c1] * fx
@@ -290,14 +293,13 @@ def _score(
             [np.zeros_like(w) * ring[None, None, :1], 0.3 * w * ring, (0.5 * w + _NEAR) * ring], axis=2
         )
     else:
-        seg_len = np.linalg.norm(np.diff(pts, axis=1), axis=-1).sum(axis=1).max()
-        k = int(np.clip(np.ceil(seg_len * canvases.size[active[0]] / _STEP), 4, 48))
+        d = np.diff(pts, axis=1)
+        seg = np.linalg.norm(d, axis=-1)
+        k = int(np.clip(np.ceil(seg.sum(axis=1).max() * canvases.size[active[0]] / _STEP), 4, 48))
         _, i, f = _along(m, k)
-        a, b = pts[:, i], pts[:, i + 1]
-        centre = a + f * (b - a)
-        tangent = b - a
-        tangent /= np.maximum(np.linalg.norm(tangent, axis=-1, keepdims=True), 1e-12)
-        normal = np.stack([-tangent[..., 1], tangent[..., 0]], axis=-1)
+        centre = pts[:, i] + f * d[:, i]
+        tangent = d / np.maximum(seg[..., None], 1e-12)  # per segment, then at the samples
+        normal = np.stack([-tangent[..., 1], tangent[..., 0]], axis=-1)[:, i]
         w = cand.widths[:, i] + f[..., 0] * (cand.widths[:, i + 1] - cand.widths[:, i])
         # Across the stroke: its own footprint, then a little beyond each edge, so that of two strokes
         # on paper the one farther from its neighbours wins.
@@ -307,9 +309,10 @@ def _score(
     centre4, gap_pts = centre[None, :, :, None, :], centre[:, ::2]
     lv = np.asarray(active)
     size = canvases.size[lv].reshape(-1, 1, 1, 1)
-    col = np.floor(centre4[..., 0] * size + offsets[..., 0]).astype(np.int64) & (size - 1)
-    row = np.floor((1.0 - centre4[..., 1]) * size - offsets[..., 1]).astype(np.int64) & (size - 1)
-    paper = canvases.light[canvases.base[lv].reshape(-1, 1, 1, 1) + row * size + col]
+    # Column and row side by side in the last axis (v runs up, rows down): half the calls.
+    q = np.stack([centre4[..., 0], 1.0 - centre4[..., 1]], axis=-1)
+    cr = np.floor(q * size[..., None] + offsets * _FLIP).astype(np.int64) & (size[..., None] - 1)
+    paper = canvases.light[canvases.base[lv].reshape(-1, 1, 1, 1) + cr[..., 1] * size + cr[..., 0]]
     paper = paper.reshape(len(lv), n, -1).mean(axis=2)
     # Lighter surroundings win: among candidates that all land on paper, the one in the widest gap.
     gap = blurred.sample(active, gap_pts).reshape(len(lv), n, -1).mean(axis=2)
