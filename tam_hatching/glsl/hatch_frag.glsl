@@ -29,10 +29,10 @@ int level_of(float rho, out float f)
   return N_LEVELS - 1;
 }
 
-/* Repetition: stroke space is cut into patches about TILE_PATCH tiles across (cells of a jittered grid,
- * with wavy borders), each reading the TAM at its own random offset, turned by up to TILE_TURN radians
- * either way, plus 0 or 180 degrees (which keeps stroke directions): within a patch strokes stay whole,
- * and patch to patch their angle varies a little, as in hand hatching.
+/* Repetition: stroke space is cut into patches about TILE_PATCH tiles across (the cells of a slightly
+ * jittered triangular lattice, with wavy borders), each reading the TAM at its own random offset, turned
+ * by up to TILE_TURN radians either way, plus 0 or 180 degrees (which keeps stroke directions): within a
+ * patch strokes stay whole, and patch to patch their angle varies a little, as in hand hatching.
  *
  * Borders: a hard cut ends every stroke crossing it on one line (a seam, with stubs of cut strokes).
  * Instead, within TILE_BAND of a border each patch near enough takes a share e_k of the tone in
@@ -58,9 +58,23 @@ vec4 cell_variant(vec2 id)
   return vec4(obj.tile_vary.yz + h, cos(a), sin(a));
 }
 
-/* The patches at st: the grid cells of the (up to) three nearest, their tone shares in e (summing to
- * 1); returns how many have a share.  Scalars, not arrays: a local array indexed per pixel goes through
- * memory on a SIMD rasterizer. */
+/* The patches at st: the lattice sites of the (up to) three nearest, their tone shares in e (summing to
+ * 1); returns how many have a share.  The sites: a triangular lattice (one site per unit area), each
+ * jittered by up to TILE_JITTER per axis.  Weights are non-zero only within about 0.1 of a site's
+ * cell, and a cell of the unjittered lattice lies more than 0.3 from every triangle without its site, so
+ * the three corners of the lattice triangle holding p are the only candidates: no search, and exact as
+ * long as the jitter stays small (checked on 200k points against a search of 25 sites: exact at 0.1,
+ * not at 0.15).  Scalars, not arrays: a local array indexed per pixel goes through memory on a SIMD
+ * rasterizer. */
+#define TILE_JITTER 0.1
+#define TRI_SIDE 1.0745699 /* sqrt(2 / sqrt(3)): one site per unit area */
+#define TRI_ROW 0.9306049  /* TRI_SIDE * sqrt(3) / 2 */
+vec2 tri_site(vec2 g)
+{
+  return vec2(TRI_SIDE * (g.x + 0.5 * g.y), TRI_ROW * g.y) +
+         TILE_JITTER * (2.0 * hash22(g + obj.tile_vary.w) - 1.0);
+}
+
 int tile_cells(vec2 st, out vec2 c0, out vec2 c1, out vec2 c2, out vec3 e)
 {
   e = vec3(1.0, 0.0, 0.0);
@@ -70,31 +84,33 @@ int tile_cells(vec2 st, out vec2 c0, out vec2 c1, out vec2 c2, out vec3 e)
   }
   vec2 p = st / TILE_PATCH;
   p += 0.25 * sin(p.yx * vec2(2.7, 2.3) + obj.tile_vary.w);
-  vec2 c = floor(p);
-  vec3 d = vec3(1e20); /* the three smallest squared distances, nearest first */
-  for (int j = -1; j <= 1; j++) {
-    for (int i = -1; i <= 1; i++) {
-      vec2 g = c + vec2(i, j);
-      vec2 q = g + 0.15 + 0.7 * hash22(g + obj.tile_vary.w);
-      float dd = dot(p - q, p - q);
-      if (dd < d.x) {
-        d = vec3(dd, d.xy);
-        c2 = c1;
-        c1 = c0;
-        c0 = g;
-      }
-      else if (dd < d.y) {
-        d.yz = vec2(dd, d.y);
-        c2 = c1;
-        c1 = g;
-      }
-      else if (dd < d.z) {
-        d.z = dd;
-        c2 = g;
-      }
-    }
+  /* Lattice coordinates; the triangle (g, g + x, g + y) or (g + 1, g + x, g + y). */
+  float v = p.y / TRI_ROW;
+  vec2 l = vec2(p.x / TRI_SIDE - 0.5 * v, v);
+  vec2 g = floor(l);
+  vec2 f = l - g;
+  c0 = g + (f.x + f.y > 1.0 ? vec2(1.0) : vec2(0.0));
+  c1 = g + vec2(1.0, 0.0);
+  c2 = g + vec2(0.0, 1.0);
+  vec3 d = vec3(dot(p - tri_site(c0), p - tri_site(c0)),
+                dot(p - tri_site(c1), p - tri_site(c1)),
+                dot(p - tri_site(c2), p - tri_site(c2)));
+  /* Nearest first (a sorting network of three). */
+  vec2 t;
+  float s;
+  if (d.y < d.x) {
+    s = d.x; d.x = d.y; d.y = s;
+    t = c0; c0 = c1; c1 = t;
   }
-  /* |p - q_k|^2 - |p - q_nearest|^2 is about 2 x the distance to their border (cell spacing about 1):
+  if (d.z < d.y) {
+    s = d.y; d.y = d.z; d.z = s;
+    t = c1; c1 = c2; c2 = t;
+  }
+  if (d.y < d.x) {
+    s = d.x; d.x = d.y; d.y = s;
+    t = c0; c0 = c1; c1 = t;
+  }
+  /* |p - q_k|^2 - |p - q_nearest|^2 is about 2 x the distance to their border (site spacing about 1):
    * weights fall from 1 on the border to 0 at TILE_BAND from it, continuous across every border. */
   vec3 w = max(vec3(1.0) - (d - d.x) / (2.0 * TILE_BAND / TILE_PATCH), vec3(0.0));
   e = w / (w.x + w.y + w.z);

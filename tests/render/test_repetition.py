@@ -56,18 +56,24 @@ def _hash22(p: np.ndarray) -> np.ndarray:
 
 
 def _patches(st: np.ndarray, seed: float, patch: float = 2.0) -> tuple[np.ndarray, np.ndarray]:
-    """A reference of hatch_frag.glsl's patch cells at stroke-space points: the distance to the nearest
-    border in tiles (half the gap of squared distances to the two nearest cell centres), and the parity
-    of the nearest cell's grid position.
+    """A reference of hatch_frag.glsl's patch cells at stroke-space points, by a search of the 25 nearest
+    sites of its jittered triangular lattice (the shader takes the three corners of the lattice triangle
+    instead): the distance to the nearest border in tiles (half the gap of squared distances to the two
+    nearest sites), and the parity of the nearest site's lattice position.
     """
+    side = np.sqrt(2.0 / np.sqrt(3.0))
+    row = side * np.sqrt(3.0) / 2.0
     p = st / patch
     p = p + 0.25 * np.sin(p[..., ::-1] * np.array([2.7, 2.3]) + seed)
-    c = np.floor(p)
+    v = p[..., 1] / row
+    c = np.floor(np.stack([p[..., 0] / side - 0.5 * v, v], axis=-1))
     d2, parity = [], []
-    for j in (-1, 0, 1):
-        for i in (-1, 0, 1):
+    for j in range(-2, 3):
+        for i in range(-2, 3):
             g = c + np.array([i, j])
-            d2.append(((p - (g + 0.15 + 0.7 * _hash22(g + seed))) ** 2).sum(-1))
+            q = np.stack([side * (g[..., 0] + 0.5 * g[..., 1]), row * g[..., 1]], axis=-1)
+            q = q + 0.1 * (2.0 * _hash22(g + seed) - 1.0)
+            d2.append(((p - q) ** 2).sum(-1))
             parity.append((g.sum(-1) % 2).astype(int))
     d2, parity = np.stack(d2), np.stack(parity)
     order = np.argsort(d2, axis=0)
