@@ -38,18 +38,21 @@ def pack_fingerprint() -> str:
 
 
 def tam_content_key(tam: Tam) -> str:
-    """Hash of a TAM's tones and images (what packing reads), memoized on the TAM."""
-    cached = getattr(tam, "_pack_cache_key", None)
+    """Hash of a TAM's tones and images (what packing and the GPU textures read), memoized on the TAM.
+    Images are uint8 (Tam checks), so their shapes and bytes say all. The EEVEE groups keep it in saved
+    files: its formula stays.
+    """
+    cached = getattr(tam, "_tam_hatching_hash", None)
     if cached is not None:
         return str(cached)
     h = hashlib.blake2b(digest_size=16)
     h.update(np.asarray(tam.tones, np.float64).tobytes())
     for img in tam.images:
-        h.update(repr((img.shape, img.dtype.str)).encode())
+        h.update(str(img.shape).encode())
         h.update(np.ascontiguousarray(img).tobytes())
     key = h.hexdigest()
     try:
-        object.__setattr__(tam, "_pack_cache_key", key)  # memo: images are not edited in place
+        object.__setattr__(tam, "_tam_hatching_hash", key)  # memo: images are not edited in place
     except AttributeError:
         pass
     return key

@@ -20,9 +20,8 @@ import bpy
 import numpy as np
 
 from .. import compat
-from ..core import pack
+from ..core import pack, pack_cache
 from ..core.tam import Tam
-from ..render.gpu_textures import tam_hash
 from ..render.pipeline import default_tam, tile_vary
 from . import assets, eevee_group, tam_images, view_curve
 
@@ -54,7 +53,7 @@ def _tam_for(obj: Any, scene: Any) -> tuple[Tam, Any, str, str]:
         return tam, carrier, carrier.name, str(carrier.get(assets.HASH_KEY, ""))
     s = scene.tam_hatching
     tam = default_tam(s.default_style, s.default_tones, s.default_size, s.default_levels, s.default_seed)
-    return tam, None, f"(default {s.default_style})", tam_hash(tam)
+    return tam, None, f"(default {s.default_style})", pack_cache.tam_content_key(tam)
 
 
 def _group_images(ng: Any) -> list[Any]:

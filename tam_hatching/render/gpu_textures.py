@@ -12,7 +12,6 @@ and testable without a GPU; ``get_textures`` uploads them (GPU context needed).
 
 from __future__ import annotations
 
-import hashlib
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,24 +26,6 @@ from ..nodes.assets import cache_dir
 from .shaders import CURVE_SIZE, LUT_SIZE, MAX_LEVELS
 
 CACHE_LIMIT = 12  # TAM uploads kept per process (a 64-tone 256^2 volume is ~5 MB of R8)
-
-
-def tam_hash(tam: Tam) -> str:
-    """Content hash of a TAM's images and tones (what the GPU textures depend on)."""
-    cached = getattr(tam, "_tam_hatching_hash", None)
-    if cached is not None:
-        return cached
-    h = hashlib.blake2b(digest_size=16)
-    h.update(np.asarray(tam.tones, np.float64).tobytes())
-    for img in tam.images:
-        h.update(str(img.shape).encode())
-        h.update(np.ascontiguousarray(img).tobytes())
-    key = h.hexdigest()
-    try:
-        object.__setattr__(tam, "_tam_hatching_hash", key)  # memo: images are not edited in place
-    except AttributeError:
-        pass
-    return key
 
 
 def wrap_pad(a: np.ndarray, h_axis: int, w_axis: int) -> np.ndarray:
@@ -220,7 +201,12 @@ _CACHE: OrderedDict[tuple, TamTextures] = OrderedDict()
 
 def get_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -> TamTextures:
     """Cached ``build_textures``: keyed by TAM content, scheme and packing options."""
-    key = (tam_hash(tam), scheme, layout if scheme == "VOLUME" else "", seed if scheme == "THRESHOLD" else 0)
+    key = (
+        pack_cache.tam_content_key(tam),
+        scheme,
+        layout if scheme == "VOLUME" else "",
+        seed if scheme == "THRESHOLD" else 0,
+    )
     hit = _CACHE.get(key)
     if hit is not None:
         _CACHE.move_to_end(key)
