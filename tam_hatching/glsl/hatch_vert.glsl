@@ -1,7 +1,7 @@
 /* Shared vertex stage of the three schemes. */
 void main()
 {
-  vec4 wp = obj.model * vec4(pos, 1.0);
+  vec4 wp = world_position();
   v_wpos = wp.xyz;
   v_wnor = normalize(mat3(obj.normal_matrix) * nor);
   v_opos = pos;
@@ -11,7 +11,7 @@ void main()
   v_tuv = tuv;
   v_slot = slot;
   v_island = island;
-  gl_Position = scene.view_proj * wp;
+  gl_Position = clip_position(wp);
 
   /* Gouraud tone: light at the vertex with the normal turned toward the viewer (open meshes). */
   vec3 N = v_wnor;

@@ -675,10 +675,12 @@ class Drawer:
         shadow: ShadowView | None = None,
         alpha_images: bool = False,
         opaque: bool = False,
+        depth_only: bool = False,
     ) -> None:
         """Draw an item's material slots with their culling and alpha: the camera's with the bound hatch
-        shader ``sh`` (``alpha_images``: its variant that reads alpha images), or with ``shadow`` (a light's
-        view) the shadow pass's, with the depth shader variant each slot's alpha needs.
+        shader ``sh`` (``alpha_images``: its variant that reads alpha images; ``depth_only``: ``sh`` is the
+        depth prepass's), or with ``shadow`` (a light's view) the shadow pass's, with the depth shader
+        variant each slot's alpha needs.
         """
         import gpu
 
@@ -701,28 +703,39 @@ class Drawer:
                 sh.uniform_float("alpha_map", surfaces.SlotSurface.alpha_map(alpha))
             if alpha.src is not None or (shadow is None and alpha_images and not opaque):
                 sh.uniform_sampler("alpha_image", _image_texture(alpha.src.image) if alpha.src else white)
-            if shadow is None:
+            if shadow is None and not depth_only:
                 sh.uniform_float("holdout", 1.0 if sf.holdout else 0.0)
             batch.draw_range(sh, elem_start=first, elem_count=count)
 
     def draw_items(self, items: list[DrawItem], ubo: Any, shadow_tex: Any, curve: Any = None) -> None:
         """Draw into the bound framebuffer (depth test on).  ``curve``: the scene's display curve
         (core.display_curve.DisplayCurve; None: the 'Standard' view).
+
+        A depth prepass of the surfaces that cut nothing comes first: the hatch pass then shades only the
+        fragments that end up in front, where it shaded every surface drawn before the one in front of it
+        (a third of the demo's hatch pass).  The pixels are the same: with LESS_EQUAL each pixel keeps the
+        last-drawn of its nearest fragments either way, and the prepass's depths are the hatch pass's own
+        (lib_position.glsl).
         """
         import gpu
 
         white = gpu_textures.white_texture()
         curve_tex = gpu_textures.display_curve_texture(curve if curve is not None else _standard_curve())
+        draws = [(it, *self._object_data(it, white)) for it in items if it.drawn]
         gpu.state.depth_test_set("LESS_EQUAL")
         gpu.state.depth_mask_set(True)
-        for it in items:
-            if not it.drawn:
-                continue
-            tex = gpu_textures.get_textures(it.tam, it.scheme, it.layout, it.threshold_seed)
-            alpha_images = any(sf.alpha.src is not None for sf in it.slot_surfaces if sf.draw)
-            # Without a discard in the shader llvmpipe tests and writes depth before shading (about 5 % of
-            # the demo's frame, measured with the caches cleared).
-            opaque = all(sf.alpha.cuts_nothing for sf in it.slot_surfaces if sf.draw)
+        prepass = shaders.get_prepass_shader()
+        gpu.state.color_mask_set(False, False, False, False)
+        try:
+            prepass.bind()
+            prepass.uniform_block("scene", ubo)
+            for it, obj_ubo, _tex, _mod, _alpha_images, opaque in draws:
+                if opaque:
+                    prepass.uniform_block("obj", obj_ubo)
+                    self._draw_slots(it, prepass, white, opaque=True, depth_only=True)
+        finally:
+            gpu.state.color_mask_set(True, True, True, True)
+        for it, obj_ubo, tex, mod, alpha_images, opaque in draws:
             sh = shaders.get_hatch_shader(
                 it.scheme,
                 len(tex.sizes),
@@ -735,50 +748,63 @@ class Drawer:
             tex.bind(sh)
             sh.uniform_sampler("shadow_map", shadow_tex if shadow_tex is not None else white)
             sh.uniform_sampler("display_curve", curve_tex)
-            shading = it.shading
-            albedo_image = False
-            mod = white
-            modulation = None
-            if it.modulation_strength > 0.0:
-                modulation = modulation_texture(it.modulation_image)
-                mod = modulation.texture if modulation is not None else white
-            elif shading is not None and shading.image is not None:
-                albedo = _image_texture(shading.image)  # unloadable: its slots keep their tint
-                if albedo is not None:
-                    mod, albedo_image = albedo, True
             sh.uniform_sampler("modulation_image", mod)
-            options = (
-                1.0 if it.per_pixel else 0.0,
-                0.0 if it.arrays.has_uv else 1.0,
-                it.lod_bias + self.lod_offset,
-                1.0 if tex.is_color else 0.0,
-            )
-            data = shaders.pack_object_data(
-                it.matrix,
-                it.uv_xform,
-                it.tone_params,
-                options,
-                (
-                    (it.modulation_strength, *modulation.size, modulation.last_level)
-                    if modulation is not None
-                    else (0.0, 1.0, 1.0, 0.0)
-                ),
-                tex.sizes,
-                tex.six_tones,
-                slot_albedo=shading.slot_albedo if shading is not None else None,
-                slot_add=shading.slot_add if shading is not None else None,
-                albedo_image=albedo_image,
-                generated=albedo_image and shading.generated,
-                texspace=it.arrays.bounds() if albedo_image and shading.generated else None,
-                tile_vary=it.tile_vary,
-            )
-            obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
             sh.uniform_block("obj", obj_ubo)
             self._draw_slots(it, sh, white, alpha_images=alpha_images, opaque=opaque)
         gpu.state.face_culling_set("NONE")
         gpu.state.front_facing_set(False)
         gpu.state.depth_test_set("NONE")
         gpu.state.depth_mask_set(False)
+
+    def _object_data(self, it: DrawItem, white: Any) -> tuple[Any, Any, Any, bool, bool]:
+        """(ObjectData uniform buffer, TAM textures, modulation or albedo texture, whether a drawn slot
+        reads an alpha image, whether the drawn slots cut nothing) of an item.
+        """
+        import gpu
+
+        tex = gpu_textures.get_textures(it.tam, it.scheme, it.layout, it.threshold_seed)
+        alpha_images = any(sf.alpha.src is not None for sf in it.slot_surfaces if sf.draw)
+        # Without a discard in the shader llvmpipe tests and writes depth before shading (about 5 % of
+        # the demo's frame, measured with the caches cleared).
+        opaque = all(sf.alpha.cuts_nothing for sf in it.slot_surfaces if sf.draw)
+        shading = it.shading
+        albedo_image = False
+        mod = white
+        modulation = None
+        if it.modulation_strength > 0.0:
+            modulation = modulation_texture(it.modulation_image)
+            mod = modulation.texture if modulation is not None else white
+        elif shading is not None and shading.image is not None:
+            albedo = _image_texture(shading.image)  # unloadable: its slots keep their tint
+            if albedo is not None:
+                mod, albedo_image = albedo, True
+        options = (
+            1.0 if it.per_pixel else 0.0,
+            0.0 if it.arrays.has_uv else 1.0,
+            it.lod_bias + self.lod_offset,
+            1.0 if tex.is_color else 0.0,
+        )
+        data = shaders.pack_object_data(
+            it.matrix,
+            it.uv_xform,
+            it.tone_params,
+            options,
+            (
+                (it.modulation_strength, *modulation.size, modulation.last_level)
+                if modulation is not None
+                else (0.0, 1.0, 1.0, 0.0)
+            ),
+            tex.sizes,
+            tex.six_tones,
+            slot_albedo=shading.slot_albedo if shading is not None else None,
+            slot_add=shading.slot_add if shading is not None else None,
+            albedo_image=albedo_image,
+            generated=albedo_image and shading.generated,
+            texspace=it.arrays.bounds() if albedo_image and shading.generated else None,
+            tile_vary=it.tile_vary,
+        )
+        obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
+        return obj_ubo, tex, mod, alpha_images, opaque
 
     # log2(supersampling): at N x N the resolution a pixel covers 1/N the texels, and one level coarser
     # per doubling keeps strokes their size in the output pixels.

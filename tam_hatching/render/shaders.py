@@ -265,7 +265,7 @@ def _hatch_info(
     info.push_constant("FLOAT", "holdout")
 
     lib = glsl("lib_tone.glsl")
-    info.vertex_source(lib + "\n" + glsl("hatch_vert.glsl"))
+    info.vertex_source("\n".join((glsl("lib_position.glsl"), lib, glsl("hatch_vert.glsl"))))
     frag = (lib, glsl("lib_surface.glsl"), glsl(f"scheme_{scheme.lower()}.glsl"), glsl("hatch_frag.glsl"))
     info.fragment_source("\n".join(frag))
     return info
@@ -308,6 +308,29 @@ def get_hatch_shader(
         what += f" ({', '.join(extras)})" if extras else ""
         sh = _SHADERS[key] = _compile(_hatch_info(scheme, n_levels, alpha_image, modulation, opaque), what)
     return sh
+
+
+_PREPASS_SHADER: list[Any] = []
+
+
+def get_prepass_shader() -> Any:
+    """Depth prepass of the hatch pass: the hatch shaders' vertex positions (lib_position.glsl), no colour.
+    With the depth buffer already final, the hatch pass shades each pixel's front surface only (early
+    depth test), not every surface behind it drawn before it.
+    """
+    if not _PREPASS_SHADER:
+        import gpu
+
+        info = gpu.types.GPUShaderCreateInfo()
+        info.typedef_source(_scene_typedef())
+        info.uniform_buf(0, "SceneData", "scene")
+        info.uniform_buf(1, "ObjectData", "obj")
+        info.vertex_in(0, "VEC3", "pos")
+        info.fragment_out(0, "VEC4", "frag_color")
+        info.vertex_source(glsl("lib_position.glsl") + "\n" + glsl("prepass_vert.glsl"))
+        info.fragment_source(glsl("prepass_frag.glsl"))
+        _PREPASS_SHADER.append(_compile(info, "depth prepass"))
+    return _PREPASS_SHADER[0]
 
 
 _DEPTH_SHADERS: dict[tuple[bool, bool], Any] = {}
