@@ -246,7 +246,15 @@ class TAM_SceneSettings(bpy.types.PropertyGroup):
     use_shadows: BoolProperty(
         update=_tag, name="Shadows", default=True, description="Key light shadow map darkens tone"
     )
-    shadow_size: IntProperty(update=_tag, name="Shadow Map Size", default=2048, min=64, max=8192)
+    shadow_size: IntProperty(
+        update=_tag,
+        name="Shadow Map Size",
+        default=2048,
+        min=64,
+        max=8192,
+        description="Texels across a light's shadow map; a sun's is smaller where the camera needs no more "
+        "(a texel no larger than a pixel on the nearest surface)",
+    )
     shadow_strength: FloatProperty(update=_tag, name="Shadow Strength", default=1.0, min=0.0, max=1.0)
     use_lines: BoolProperty(
         update=_tag, name="Lines", default=False, description="Draw silhouette and crease lines"

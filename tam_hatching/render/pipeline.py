@@ -960,10 +960,56 @@ def lights_inside(lights: list[scene_tone.SceneLight], items: list[DrawItem]) ->
     return notes
 
 
-def prepare_lights(depsgraph: Any, items: list[DrawItem], drawer: Drawer, curve: Any = None) -> FrameLights:
+def camera_screen(depsgraph: Any) -> tuple[View, int, int] | None:
+    """(view, width, height) of the scene camera at the output size (supersampled); None: no camera."""
+    scene = depsgraph.scene
+    if scene.camera is None:
+        return None
+    ss = int(depsgraph.scene_eval.tam_hatching.supersample)
+    width, height = output_size(scene)
+    return camera_view(depsgraph, scene.camera, width * ss, height * ss), width * ss, height * ss
+
+
+def sun_shadow_size(size: int, bounds: tuple[np.ndarray, np.ndarray], screen: tuple[View, int, int]) -> int:
+    """The tile size of a sun's shadow map for a frame: the scene's Shadow Map Size, or less where a
+    texel would still be no larger than a pixel on the nearest receiver: the next power of two above
+    that.  ``screen``: the camera's view and the frame's size in pixels.
+
+    A sun's map covers the scene's bounding sphere whatever the camera sees, so a distant camera gets
+    texels a fraction of a pixel: on the demo (640x480) a 2048 map has 3 to 4 texels per pixel, and a
+    512 or 1024 one changes 0.1 % of the pixels, on the edges of cast shadows (3 x 3 PCF of larger
+    texels), for a quarter of the shadow pass or less.
+    """
+    view, width, height = screen
+    lo, hi = bounds
+    corners = np.array(
+        [[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
+    proj = np.asarray(view.proj)
+    scale = max(abs(proj[0, 0]) * width, abs(proj[1, 1]) * height) / 2.0  # pixels per unit at depth 1
+    if view.perspective:
+        depth = float(-(corners @ np.asarray(view.view).T)[:, 2].max())  # nearest point of the bounds
+        if depth <= 1e-6 * max(float(np.linalg.norm(hi - lo)), 1e-6):
+            return size  # the camera is among the receivers
+        pixel = depth / scale
+    else:
+        pixel = 1.0 / scale
+    texels = max(float(np.linalg.norm(hi - lo)), 1e-4) / pixel  # shadow_views: the map spans the diameter
+    return int(min(size, max(2 ** math.ceil(math.log2(max(texels, 1.0))), 64)))
+
+
+def prepare_lights(
+    depsgraph: Any,
+    items: list[DrawItem],
+    drawer: Drawer,
+    curve: Any = None,
+    screen: tuple[View, int, int] | None = None,
+) -> FrameLights:
     """Lights, world and display curve of the evaluated scene; with shadows on, draws the shadow maps of
     the (up to MAX_SHADOWS) strongest lights that cast shadows.  ``curve``: the display curve to use
-    (default: measured for the scene now).
+    (default: measured for the scene now).  ``screen``: (camera view, width, height) of the frame, which
+    sizes the suns' maps (``sun_shadow_size``); default: the scene camera's at the output size, so that
+    the viewport draws the shadows F12 renders.
     """
     scene = depsgraph.scene_eval
     s = scene.tam_hatching
@@ -988,8 +1034,10 @@ def prepare_lights(depsgraph: Any, items: list[DrawItem], drawer: Drawer, curve:
         center = tuple((bounds[0] + bounds[1]) / 2)
         chosen = scene_tone.choose_shadow_lights(lights[: shaders.MAX_LIGHTS], center, shaders.MAX_SHADOWS)
         views = {}
+        screen = screen or camera_screen(depsgraph)
+        sun_size = sun_shadow_size(int(s.shadow_size), bounds, screen) if screen else int(s.shadow_size)
         for i in chosen:
-            ls = shadow_views(lights[i], bounds, int(s.shadow_size))
+            ls = shadow_views(lights[i], bounds, sun_size if lights[i].type == "SUN" else int(s.shadow_size))
             if ls is not None:
                 views[i] = ls
                 lights[i].is_key = True
@@ -1081,7 +1129,7 @@ def render_frame(
         del _RENDER_ARRAYS[key]
     drawer = _RENDER_DRAWER
     drawer.lod_offset = math.log2(ss)
-    frame = prepare_lights(depsgraph, items, drawer)
+    frame = prepare_lights(depsgraph, items, drawer, screen=(view, w, h))
     ubo = make_scene_ubo(s, view, frame)
     transparent = scene.render.film_transparent
     paper = tuple(s.paper_color)
