@@ -976,9 +976,9 @@ def sun_shadow_size(size: int, bounds: tuple[np.ndarray, np.ndarray], screen: tu
     that.  ``screen``: the camera's view and the frame's size in pixels.
 
     A sun's map covers the scene's bounding sphere whatever the camera sees, so a distant camera gets
-    texels a fraction of a pixel: on the demo (640x480) a 2048 map has 3 to 4 texels per pixel, and a
-    512 or 1024 one changes 0.1 % of the pixels, on the edges of cast shadows (3 x 3 PCF of larger
-    texels), for a quarter of the shadow pass or less.
+    texels a fraction of a pixel: on the demo (640x480) a 2048 map has 2.4 to 3.5 texels per pixel on the
+    nearest surface; the 1024 one it gets changes 0.03-0.14 % of the pixels (six-tone, lit per vertex,
+    0.2-0.4 %), on the edges of cast shadows (3 x 3 PCF of larger texels).
     """
     view, width, height = screen
     lo, hi = bounds
