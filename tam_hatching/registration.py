@@ -66,6 +66,7 @@ HANDLERS: list[tuple[str, Callable[..., None]]] = [
     ("depsgraph_update_post", canvas.on_depsgraph_update),
     ("load_post", canvas.on_load_post),
     ("depsgraph_update_post", engine.on_depsgraph_update),
+    ("save_pre", engine.on_save_pre),
     *eevee_operators.HANDLERS,
 ]
 

@@ -35,6 +35,7 @@ TAM_KEY = "tam_hatching_tam"  # bytes: the .tam file
 HASH_KEY = "tam_hatching_hash"  # str: blake2b of the bytes
 INFO_KEY = "tam_hatching_info"  # dict: summary for the interface
 ACTIVE_KEY = "tam_hatching_active_tam"  # on a Scene: the TAM made last (ID pointer)
+DEFAULT_KEY = "tam_hatching_default"  # str on a carrier saved as a scene default (render/pipeline.py)
 NODE_TREE_TYPE = "ShaderNodeTree"
 ICON_SIZE = 32
 ASSET_TAG = "TAM"
@@ -155,6 +156,14 @@ def get_tam_for_object(obj: bpy.types.Object) -> Tam | None:
     if ng is None and getattr(settings, "tam_name", None):
         ng = bpy.data.node_groups.get(settings.tam_name)
     return tam_from_block(ng)
+
+
+def default_carrier(key: str) -> Any:
+    """The carrier saved as the scene default named `key` (render/pipeline.py default_key), or None."""
+    for ng in bpy.data.node_groups:
+        if ng.get(DEFAULT_KEY) == key and is_tam(ng):
+            return ng
+    return None
 
 
 def info(ng: bpy.types.NodeTree) -> dict[str, Any]:

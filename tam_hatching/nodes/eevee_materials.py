@@ -22,7 +22,7 @@ import numpy as np
 from .. import compat
 from ..core import pack, pack_cache
 from ..core.tam import Tam
-from ..render.pipeline import default_tam, tile_vary
+from ..render.pipeline import scene_default_tam, tile_vary
 from . import assets, eevee_group, tam_images, view_curve
 
 ORIG_KEY = "tam_hatching_replaced"  # on the group node: JSON [from node, from socket identifier]
@@ -51,9 +51,8 @@ def _tam_for(obj: Any, scene: Any) -> tuple[Tam, Any, str, str]:
     tam = assets.tam_from_block(carrier) if carrier is not None else None
     if tam is not None:
         return tam, carrier, carrier.name, str(carrier.get(assets.HASH_KEY, ""))
-    s = scene.tam_hatching
-    tam = default_tam(s.default_style, s.default_tones, s.default_size, s.default_levels, s.default_seed)
-    return tam, None, f"(default {s.default_style})", pack_cache.tam_content_key(tam)
+    tam = scene_default_tam(scene)
+    return tam, None, f"(default {scene.tam_hatching.default_style})", pack_cache.tam_content_key(tam)
 
 
 def _group_images(ng: Any) -> list[Any]:

@@ -10,7 +10,7 @@ from typing import Any
 import bpy
 import numpy as np
 
-from . import color_management
+from . import color_management, pipeline
 from . import rendered_viewport as viewport
 from .pipeline import NoCameraError, display_to_linear, output_size, render_frame
 
@@ -66,6 +66,12 @@ def on_depsgraph_update(scene: Any, _depsgraph: Any = None) -> None:
     """
     if scene.render.engine == ENGINE_ID and color_management.cached_curve(scene) is None:
         color_management.curve_for(scene)
+
+
+@bpy.app.handlers.persistent
+def on_save_pre(*_args: Any) -> None:
+    """Save the default TAM of hatched scenes into the file, so a farm node never has to generate it."""
+    pipeline.store_default_tams(ENGINE_ID)
 
 
 # Built-in panels that should show under this engine (camera, light, object and output settings).

@@ -19,7 +19,8 @@ Workbench/EEVEE render ran in the process):
     render_frame(...) -> RenderedFrame: the same pixels with the display curve and the frame's notes.
     display_to_linear(rgba, curve=None) -> the render-result pixels (curve: the scene's display curve).
     resolve_tam(obj, scene) -> the Tam an object is drawn with (its own, or the scene's default style).
-    default_tam(style, tones, size, levels, seed) -> the built-in TAM (core/builtins.py, cached on disk).
+    default_tam(style, tones, size, levels, seed) -> a scene default: the copy saved in the .blend, else the
+        built-in TAM (core/builtins.py, cached on disk); store_default_tams(engine_id) saves them in the file.
     collect_items(depsgraph) -> DrawItems (no GPU); camera_view(depsgraph, camera, w, h) -> View;
     prepare_lights / make_scene_ubo / Drawer.draw_items / Drawer.draw_lines: the steps render_image and
     the viewport (rendered_viewport.draw_view) share.
@@ -29,6 +30,7 @@ view transform).  Settings: properties.py (obj.tam_hatching, scene.tam_hatching)
 
 from __future__ import annotations
 
+import json
 import math
 import zlib
 from collections.abc import Iterable
@@ -36,6 +38,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
 
+import bpy
 import numpy as np
 import numpy.typing as npt
 from mathutils import Matrix, Vector
@@ -45,7 +48,15 @@ from ..core.builtins import builtin_sizes, builtin_tam
 from ..core.display_curve import standard_curve
 from ..core.raster import LUMA
 from ..core.tam import Tam
-from ..nodes.assets import cache_dir, get_tam_for_object
+from ..nodes.assets import (
+    DEFAULT_KEY,
+    assignable,
+    cache_dir,
+    default_carrier,
+    get_tam_for_object,
+    new_tam,
+    tam_from_block,
+)
 from . import color_management, gpu_textures, mesh_batches, scene_shading, scene_tone, shaders, surfaces
 
 
@@ -56,15 +67,45 @@ class NoCameraError(RuntimeError):
 # --- TAMs -------------------------------------------------------------------------------------------------
 
 
+def default_key(style: str, tones: int, size: int, levels: int, seed: int) -> str:
+    """What names a scene's default TAM: the settings a user picks, not the generator's version, so a default
+    saved in a .blend keeps its look on a machine whose add-on or numpy differ.
+    """
+    return json.dumps([str(style), int(tones), list(builtin_sizes(size, levels)), int(seed)])
+
+
+def _default_settings(scene: Any) -> tuple[str, int, int, int, int]:
+    s = scene.tam_hatching
+    return s.default_style, s.default_tones, s.default_size, s.default_levels, s.default_seed
+
+
 @lru_cache(maxsize=16)
-def default_tam(
-    style: str = "hatch", tones: int = 64, size: int = 256, levels: int = 4, seed: int = 1
-) -> Tam:
+def builtin_default(style: str, tones: int, size: int, levels: int, seed: int) -> Tam:
     """The built-in TAM of a style, the same one *Add Built-in TAM* adds: from the built-ins' file cache, else
     generated (takes seconds) and cached there; kept per process and parameter set.
     """
     sizes = builtin_sizes(size, levels)
     return builtin_tam(style, int(tones), sizes, int(seed), folder=cache_dir())
+
+
+def default_tam(
+    style: str = "hatch", tones: int = 64, size: int = 256, levels: int = 4, seed: int = 1
+) -> Tam:
+    """A scene's default TAM: the copy saved in the open .blend (store_default_tams), else the built-in."""
+    carrier = default_carrier(default_key(style, tones, size, levels, seed))
+    if carrier is not None:
+        try:
+            tam = tam_from_block(carrier)
+        except ValueError as exc:  # damaged: the built-in is the same TAM
+            print(f"TAM Hatching: {exc}; using the built-in default instead", flush=True)
+            tam = None
+        if tam is not None:
+            return tam
+    return builtin_default(style, int(tones), int(size), int(levels), int(seed))
+
+
+def scene_default_tam(scene: Any) -> Tam:
+    return default_tam(*_default_settings(scene))
 
 
 def resolve_tam(obj: Any, scene: Any) -> Tam:
@@ -73,8 +114,33 @@ def resolve_tam(obj: Any, scene: Any) -> Tam:
         tam = get_tam_for_object(obj.original)
     if tam is not None:
         return tam
-    s = scene.tam_hatching
-    return default_tam(s.default_style, s.default_tones, s.default_size, s.default_levels, s.default_seed)
+    return scene_default_tam(scene)
+
+
+def store_default_tams(engine_id: str) -> list[Any]:
+    """Save each hatched scene's default TAM into the .blend (a carrier node group) where an object is drawn
+    with it, so that any machine renders the file without generating it, and drop the saved defaults
+    nothing needs any more.  Runs before a save, on the main thread.  Returns the carriers kept.
+    """
+    needed: dict[str, Any] = {}
+    for scene in bpy.data.scenes:
+        if scene.library is not None or scene.render.engine != engine_id:
+            continue
+        if any(get_tam_for_object(o) is None for o in assignable(scene.objects)):
+            needed.setdefault(default_key(*_default_settings(scene)), scene)
+    kept = []
+    for key, scene in needed.items():
+        carrier = default_carrier(key)
+        if carrier is None:
+            label = scene.tam_hatching.default_style.replace("_", " ").title()
+            carrier = new_tam(scene_default_tam(scene), f"TAM Default {label}")
+            carrier[DEFAULT_KEY] = key
+        kept.append(carrier)
+    for ng in list(bpy.data.node_groups):
+        # Only the fake user left: no object was given it by hand.
+        if ng.library is None and DEFAULT_KEY in ng and ng not in kept and ng.users <= int(ng.use_fake_user):
+            bpy.data.node_groups.remove(ng)
+    return kept
 
 
 # --- colour -------------------------------------------------------------------------------------------------

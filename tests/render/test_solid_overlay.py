@@ -215,7 +215,7 @@ for _ in range(2):
     state = vp.state_for(dg)
     vp.refresh(state, dg)
     on["items"], on["arrays"] = len(state.cache.items), len(state.cache.arrays)
-    on["default_tams"] = pipeline.default_tam.cache_info().currsize
+    on["default_tams"] = pipeline.builtin_default.cache_info().currsize
     state.dirty = True
     vp._refresh_stale()  # the timer a stale first draw asks for
     on["timer_refreshed"] = not state.dirty
