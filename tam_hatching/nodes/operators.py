@@ -47,6 +47,82 @@ from . import assets as tam_assets
 # The custom-stroke fields start from the default style's own values.
 _HATCH = PRESETS["hatch"]
 
+# The custom-stroke fields of the generate operator, which the sidebar mirrors as gen_<name>: one
+# definition of each, starting from the default style's own values.
+_STROKE_FIELDS: dict[str, Callable[[], Any]] = {
+    "length_min": lambda: FloatProperty(
+        name="Length Min", default=_HATCH.length[0], min=0.0, max=4.0, description="Shortest stroke, in tiles"
+    ),
+    "length_max": lambda: FloatProperty(
+        name="Length Max", default=_HATCH.length[1], min=0.0, max=4.0, description="Longest stroke, in tiles"
+    ),
+    "width": lambda: FloatProperty(
+        name="Width",
+        default=_HATCH.width,
+        min=0.1,
+        max=32.0,
+        description="Stroke width in texels (the same at every level)",
+    ),
+    "angle": lambda: FloatProperty(
+        name="Angle",
+        default=math.radians(_HATCH.angle),
+        subtype="ANGLE",
+        description="Stroke direction, from the tile's u axis",
+    ),
+    "angle_jitter": lambda: FloatProperty(
+        name="Angle Jitter",
+        default=math.radians(_HATCH.angle_jitter),
+        min=0.0,
+        subtype="ANGLE",
+        description="Standard deviation of the direction",
+    ),
+    "taper": lambda: FloatProperty(
+        name="Taper",
+        default=_HATCH.taper,
+        min=0.0,
+        max=1.0,
+        description="End width as a fraction of the full width",
+    ),
+    "taper_length": lambda: FloatProperty(
+        name="Taper Length",
+        default=_HATCH.taper_length,
+        min=0.0,
+        max=0.5,
+        description="Fraction of the stroke over which each end thins",
+    ),
+    "pressure": lambda: StringProperty(
+        name="Pressure",
+        default=format_pressure(_HATCH.pressure),
+        description="Width factors along the stroke, start to end, comma-separated (e.g. 0.8, 1, 0.6)",
+    ),
+    "curvature": lambda: FloatProperty(
+        name="Curvature",
+        default=_HATCH.curvature,
+        min=0.0,
+        max=0.5,
+        description="Sideways bend at the middle of a stroke, as a fraction of its length",
+    ),
+    "wobble": lambda: FloatProperty(
+        name="Wobble",
+        default=_HATCH.wobble,
+        min=0.0,
+        max=0.5,
+        description="Sideways tremor along a stroke, as a fraction of its length",
+    ),
+    "stroke_image": lambda: StringProperty(
+        name="Stroke Image",
+        default="",
+        subtype="FILE_PATH",
+        description="A grey image of one pen or pencil mark, stretched along every stroke (empty: solid)",
+    ),
+}
+STROKE_FIELDS = tuple(_STROKE_FIELDS)
+
+
+def stroke_field(name: str) -> Any:
+    """The property of one custom-stroke field (a new one each call: each class needs its own)."""
+    return _STROKE_FIELDS[name]()
+
 
 # --- generation and built-ins -------------------------------------------------------------------------
 
@@ -87,79 +163,17 @@ class TAM_OT_generate(_JobOperator, bpy.types.Operator):
         default=False,  # type: ignore[valid-type]
         description="Override the style's stroke length, width, direction and shape",
     )
-    length_min: FloatProperty(
-        name="Length Min",
-        default=_HATCH.length[0],
-        min=0.0,
-        max=4.0,  # type: ignore
-        description="Shortest stroke, in tiles",
-    )
-    length_max: FloatProperty(
-        name="Length Max",
-        default=_HATCH.length[1],
-        min=0.0,
-        max=4.0,  # type: ignore
-        description="Longest stroke, in tiles",
-    )
-    width: FloatProperty(
-        name="Width",
-        default=_HATCH.width,
-        min=0.1,
-        max=32.0,  # type: ignore[valid-type]
-        description="Stroke width in texels (the same at every level)",
-    )
-    angle: FloatProperty(
-        name="Angle",
-        default=math.radians(_HATCH.angle),
-        subtype="ANGLE",  # type: ignore
-        description="Stroke direction, from the tile's u axis",
-    )
-    angle_jitter: FloatProperty(
-        name="Angle Jitter",
-        default=math.radians(_HATCH.angle_jitter),
-        min=0.0,  # type: ignore
-        subtype="ANGLE",
-        description="Standard deviation of the direction",
-    )
-    taper: FloatProperty(
-        name="Taper",
-        default=_HATCH.taper,
-        min=0.0,
-        max=1.0,  # type: ignore[valid-type]
-        description="End width as a fraction of the full width",
-    )
-    taper_length: FloatProperty(
-        name="Taper Length",
-        default=_HATCH.taper_length,
-        min=0.0,
-        max=0.5,  # type: ignore[valid-type]
-        description="Fraction of the stroke over which each end thins",
-    )
-    pressure: StringProperty(
-        name="Pressure",
-        default=format_pressure(_HATCH.pressure),  # type: ignore[valid-type]
-        description="Width factors along the stroke, start to end, comma-separated (e.g. 0.8, 1, 0.6)",
-    )
-    curvature: FloatProperty(
-        name="Curvature",
-        default=_HATCH.curvature,
-        min=0.0,
-        max=0.5,  # type: ignore[valid-type]
-        description="Sideways bend at the middle of a stroke, as a fraction of its length",
-    )
-    wobble: FloatProperty(
-        name="Wobble",
-        default=_HATCH.wobble,
-        min=0.0,
-        max=0.5,  # type: ignore[valid-type]
-        description="Sideways tremor along a stroke, as a fraction of its length",
-    )
-    stroke_image: StringProperty(
-        name="Stroke Image",
-        default="",  # type: ignore[valid-type]
-        subtype="FILE_PATH",
-        description="A grey image of one pen or pencil mark, stretched along every stroke (empty: solid)",
-    )
+    length_min: stroke_field("length_min")  # type: ignore[valid-type]
+    length_max: stroke_field("length_max")  # type: ignore[valid-type]
+    width: stroke_field("width")  # type: ignore[valid-type]
+    angle: stroke_field("angle")  # type: ignore[valid-type]
+    angle_jitter: stroke_field("angle_jitter")  # type: ignore[valid-type]
+    taper: stroke_field("taper")  # type: ignore[valid-type]
+    taper_length: stroke_field("taper_length")  # type: ignore[valid-type]
+    pressure: stroke_field("pressure")  # type: ignore[valid-type]
+    curvature: stroke_field("curvature")  # type: ignore[valid-type]
+    wobble: stroke_field("wobble")  # type: ignore[valid-type]
+    stroke_image: stroke_field("stroke_image")  # type: ignore[valid-type]
     tam_name: StringProperty(
         name="Name",
         default="",  # type: ignore[valid-type]

@@ -9,41 +9,23 @@ editor's panels: render_panels.py.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import bpy
 import bpy.utils.previews
 import numpy as np
-from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
+from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 
 from .. import jobs
 from ..authoring import canvas as gpen
 from ..authoring import operators as authoring_operators
 from ..core.images import contact_sheet
-from ..core.styles import PRESETS, STYLES, format_pressure
+from ..core.styles import STYLES
 from ..core.tam import MAX_SIZE, MAX_TONES, MIN_SIZE
 from ..core.tones import tone_table
 from ..nodes import assets as tam_assets
 from ..nodes import operators
 from ..preferences import get_preferences
-
-# The custom-stroke fields start from the default style's own values.
-_HATCH = PRESETS["hatch"]
-# The generate operator's custom-stroke fields, mirrored here as gen_<name>.
-_STROKE_FIELDS = (
-    "length_min",
-    "length_max",
-    "width",
-    "angle",
-    "angle_jitter",
-    "taper",
-    "taper_length",
-    "pressure",
-    "curvature",
-    "wobble",
-    "stroke_image",
-)
 
 CATEGORY = "TAM"
 
@@ -139,79 +121,17 @@ class TAM_WindowSettings(bpy.types.PropertyGroup):
         default=False,  # type: ignore[valid-type]
         description="Override the style's stroke length, width and direction",
     )
-    gen_length_min: FloatProperty(
-        name="Length Min",
-        default=_HATCH.length[0],
-        min=0.0,
-        max=4.0,  # type: ignore
-        description="Shortest stroke, in tiles",
-    )
-    gen_length_max: FloatProperty(
-        name="Length Max",
-        default=_HATCH.length[1],
-        min=0.0,
-        max=4.0,  # type: ignore
-        description="Longest stroke, in tiles",
-    )
-    gen_width: FloatProperty(
-        name="Width",
-        default=_HATCH.width,
-        min=0.1,
-        max=32.0,  # type: ignore[valid-type]
-        description="Stroke width in texels",
-    )
-    gen_angle: FloatProperty(
-        name="Angle",
-        default=math.radians(_HATCH.angle),
-        subtype="ANGLE",  # type: ignore[valid-type]
-        description="Stroke direction",
-    )
-    gen_angle_jitter: FloatProperty(
-        name="Angle Jitter",
-        default=math.radians(_HATCH.angle_jitter),
-        min=0.0,  # type: ignore
-        subtype="ANGLE",
-        description="Standard deviation of the direction",
-    )
-    gen_taper: FloatProperty(
-        name="Taper",
-        default=_HATCH.taper,
-        min=0.0,
-        max=1.0,  # type: ignore[valid-type]
-        description="End width as a fraction of the full width",
-    )
-    gen_taper_length: FloatProperty(
-        name="Taper Length",
-        default=_HATCH.taper_length,
-        min=0.0,
-        max=0.5,  # type: ignore[valid-type]
-        description="Fraction of the stroke over which each end thins",
-    )
-    gen_pressure: StringProperty(
-        name="Pressure",
-        default=format_pressure(_HATCH.pressure),  # type: ignore[valid-type]
-        description="Width factors along the stroke, start to end, comma-separated",
-    )
-    gen_curvature: FloatProperty(
-        name="Curvature",
-        default=_HATCH.curvature,
-        min=0.0,
-        max=0.5,  # type: ignore[valid-type]
-        description="Sideways bend at the middle of a stroke, as a fraction of its length",
-    )
-    gen_wobble: FloatProperty(
-        name="Wobble",
-        default=_HATCH.wobble,
-        min=0.0,
-        max=0.5,  # type: ignore[valid-type]
-        description="Sideways tremor along a stroke, as a fraction of its length",
-    )
-    gen_stroke_image: StringProperty(
-        name="Stroke Image",
-        default="",  # type: ignore[valid-type]
-        subtype="FILE_PATH",
-        description="A grey image of one pen or pencil mark, stretched along every stroke (empty: solid)",
-    )
+    gen_length_min: operators.stroke_field("length_min")  # type: ignore[valid-type]
+    gen_length_max: operators.stroke_field("length_max")  # type: ignore[valid-type]
+    gen_width: operators.stroke_field("width")  # type: ignore[valid-type]
+    gen_angle: operators.stroke_field("angle")  # type: ignore[valid-type]
+    gen_angle_jitter: operators.stroke_field("angle_jitter")  # type: ignore[valid-type]
+    gen_taper: operators.stroke_field("taper")  # type: ignore[valid-type]
+    gen_taper_length: operators.stroke_field("taper_length")  # type: ignore[valid-type]
+    gen_pressure: operators.stroke_field("pressure")  # type: ignore[valid-type]
+    gen_curvature: operators.stroke_field("curvature")  # type: ignore[valid-type]
+    gen_wobble: operators.stroke_field("wobble")  # type: ignore[valid-type]
+    gen_stroke_image: operators.stroke_field("stroke_image")  # type: ignore[valid-type]
     builtin: EnumProperty(
         name="Built-in",
         items=operators.BUILTIN_ITEMS,  # type: ignore[valid-type]
@@ -453,7 +373,7 @@ class TAM_PT_generate(_SidebarPanel, bpy.types.Panel):
         col.prop(s, "gen_custom_strokes")
         if s.gen_custom_strokes:
             sub = col.column(align=True)
-            for name in _STROKE_FIELDS:
+            for name in operators.STROKE_FIELDS:
                 sub.prop(s, "gen_" + name)
         row = box.row()
         row.enabled = not busy
@@ -463,7 +383,7 @@ class TAM_PT_generate(_SidebarPanel, bpy.types.Panel):
             op.tones, op.resolution, op.levels = s.gen_tones, s.gen_resolution, s.gen_levels
         op.custom_strokes = s.gen_custom_strokes
         if s.gen_custom_strokes:
-            for name in _STROKE_FIELDS:
+            for name in operators.STROKE_FIELDS:
                 setattr(op, name, getattr(s, "gen_" + name))
 
 

@@ -31,3 +31,29 @@ def test_panel_settings_exist(bpy_run):
         """
     )
     assert sorted(names - set(run.result)) == []
+
+
+def test_sidebar_stroke_fields_mirror_the_generate_operator(bpy_run):
+    """The sidebar's gen_<name> fields are the generate operator's custom-stroke options, same kind, range
+    and default, so what the sidebar passes to the operator is what the operator accepts.
+    """
+    run = bpy_run(
+        """
+        import addon_utils
+        addon_utils.enable("tam_hatching", default_set=False)
+        from tam_hatching.nodes import operators
+
+        def spec(prop):
+            keys = ("type", "subtype", "default", "hard_min", "hard_max", "name")
+            return {k: getattr(prop, k, None) for k in keys}
+
+        op = bpy.ops.tam.generate.get_rna_type().properties
+        wm = bpy.types.WindowManager.tam_hatching.keywords["type"].bl_rna.properties
+        emit({name: [spec(op[name]), spec(wm["gen_" + name])] for name in operators.STROKE_FIELDS})
+        addon_utils.disable("tam_hatching")
+        """
+    )
+    fields = run.result
+    assert len(fields) == 11
+    for name, (op, wm) in fields.items():
+        assert op == wm, name
