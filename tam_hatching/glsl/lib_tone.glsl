@@ -153,15 +153,25 @@ vec3 scene_linear_of(vec3 c)
   return vec3(scene_linear_of(c.r), scene_linear_of(c.g), scene_linear_of(c.b));
 }
 
-/* Scene model: the material's albedo at a surface point (per material slot, times the base-colour image). */
+/* Blender's Checker Texture: 1 or 0 (its two colours are the slot's albedo and add). */
+float checker_at(vec3 co, float scale)
+{
+  vec3 p = (co * scale + 0.000001) * 0.999999;
+  ivec3 i = ivec3(abs(floor(p))) & 1;
+  return (i.x == i.y) == (i.z == 1) ? 1.0 : 0.0;
+}
+
+/* Scene model: the material's albedo at a surface point (per material slot, times the base-colour
+ * texture: an image or a checker, looked up at (source - lo) * inv, the source the object position or UV). */
 vec3 albedo_at(float slot, vec3 opos, vec2 muv)
 {
   int s = clamp(int(slot + 0.5), 0, MAX_SLOTS - 1);
   vec4 a = obj.slot_albedo[s];
   vec3 c = a.rgb;
   if (a.w > 0.5 && obj.albedo_params.x > 0.5) {
-    vec2 uv = obj.albedo_params.y > 0.5 ? ((opos - obj.texspace_lo.xyz) * obj.texspace_inv.xyz).xy : muv;
-    c *= textureLod(modulation_image, uv, 0.0).rgb;
+    vec3 co = ((obj.albedo_params.y > 0.5 ? opos : vec3(muv, 0.0)) - obj.texspace_lo.xyz) * obj.texspace_inv.xyz;
+    c *= obj.albedo_params.x > 1.5 ? vec3(checker_at(co, obj.albedo_params.z)) :
+                                     textureLod(modulation_image, co.xy, 0.0).rgb;
   }
   return c + obj.slot_add[s].rgb;
 }

@@ -39,8 +39,8 @@ struct ObjectData {
   vec4 level_lod_b;
   vec4 six_tones_a;           /* blend6: darkness of tone images 0..3 */
   vec4 six_tones_b;           /* 4..5 */
-  vec4 albedo_params;         /* x: albedo image bound, y: generated coordinates (else muv) */
-  vec4 texspace_lo;           /* generated coordinates = (object position - lo) * inv */
+  vec4 albedo_params;         /* x: 1 albedo image, 2 checker; y: looked up at the position (else muv); z: checker scale */
+  vec4 texspace_lo;           /* albedo texture coordinates = (position or (muv, 0) - lo) * inv */
   vec4 texspace_inv;
   vec4 slot_albedo[MAX_SLOTS];/* rgb: base colour of material slot i (scene-linear), w: times the image */
   vec4 slot_add[MAX_SLOTS];   /* rgb: added after the image (a Mix node's constant side) */

@@ -284,14 +284,18 @@ def tile_vary(name: str, on: bool, seed: int) -> tuple[float, float, float, floa
 
 @dataclass
 class ObjectShading:
-    """An object's albedo for the scene tone model: per material slot, and the one image sampled."""
+    """An object's albedo for the scene tone model: per material slot, and the one texture looked up."""
 
-    slot_albedo: np.ndarray  # (k, 4): rgb, w = times the image
+    slot_albedo: np.ndarray  # (k, 4): rgb, w = times the texture
     slot_add: np.ndarray  # (k, 3)
     image: Any = None
-    uv_map: str = ""  # the image's UV map ("" = the active render map)
-    generated: bool = False
+    checker: float = 0.0  # a checker's scale instead of an image (0: none)
+    coords: scene_shading.Coords = scene_shading.UV
     notes: list[str] | None = None
+
+    @property
+    def textured(self) -> bool:
+        return self.image is not None or self.checker != 0.0
 
 
 def object_shading(obj: Any, s: Any) -> ObjectShading:
@@ -305,29 +309,48 @@ def object_shading(obj: Any, s: Any) -> ObjectShading:
     albedo = np.zeros((len(mats), 4))
     add = np.zeros((len(mats), 3))
     out = ObjectShading(albedo, add, notes=[])
+    # The modulation image takes the one sampler: an image then gives its slots their tint alone.
     override = s.modulation_image is not None
     for i, mat in enumerate(mats):
         a = scene_shading.material_albedo(mat)
         if a.note:
             out.notes.append(a.note)
         albedo[i, :3], add[i] = a.color, a.add
-        if a.image is None:
+        if not a.textured or (override and a.image is not None):
             continue
-        if out.image is None and not override:
-            out.image, out.uv_map, out.generated = a.image, a.uv_map, a.generated
-        if a.image is out.image and a.uv_map == out.uv_map and a.generated == out.generated:
+        if not out.textured:
+            out.image, out.checker, out.coords = a.image, a.checker, a.coords
+        if (a.image, a.checker, a.coords) == (out.image, out.checker, out.coords):
             albedo[i, 3] = 1.0
         else:
-            # One image per object: the others' slots take their tint alone.
-            out.notes.append(f"object '{obj.name}': only one base-colour image is sampled per object")
+            # One texture per object: the others' slots take their tint alone.
+            out.notes.append(f"object '{obj.name}': only one base-colour texture is looked up per object")
     return out
 
 
 def muv_map(s: Any, shading: ObjectShading | None) -> str:
-    """The UV map of the ``muv`` attribute: the modulation image's, else the base-colour image's."""
-    if s.modulation_image is not None or shading is None or shading.image is None:
+    """The UV map of the ``muv`` attribute: the modulation image's, else the base-colour texture's."""
+    if s.modulation_image is not None or shading is None or not shading.textured:
         return s.modulation_uv_map
-    return shading.uv_map
+    return shading.coords.uv_map
+
+
+def albedo_coords(
+    coords: scene_shading.Coords, arrays: mesh_batches.MeshArrays
+) -> tuple[bool, np.ndarray, np.ndarray]:
+    """(from the position, lo, inv): the shader looks textures up at ``(source - lo) * inv``, the source
+    being the object position or (UV, 0).  Generated coordinates map the texture space, Blender's way: the
+    bounds, an axis of no extent taken as 2 wide about its middle (so a flat plane lies at 0.5).
+    """
+    k, t = np.asarray(coords.scale, np.float64), np.asarray(coords.offset, np.float64)
+    lo, size = np.zeros(3), np.ones(3)
+    if coords.source == "Generated":
+        b_lo, b_hi = arrays.bounds()
+        flat = (b_hi - b_lo) <= 1e-12
+        lo = np.where(flat, 0.5 * (b_lo + b_hi) - 1.0, b_lo)
+        size = np.where(flat, 2.0, b_hi - b_lo)
+    # co = (p - lo) / size * k + t = (p - (lo - t * size / k)) * (k / size)
+    return coords.source != "UV", lo - t * size / k, k / size
 
 
 def make_item(
@@ -802,7 +825,7 @@ class Drawer:
             sh.uniform_sampler("shadow_map", shadow_tex if shadow_tex is not None else white)
             sh.uniform_sampler("display_curve", curve_tex)
             shading = it.shading
-            albedo_image = False
+            albedo_kind = "checker" if shading is not None and shading.checker != 0.0 else ""
             mod = white
             modulation = None
             if it.modulation_strength > 0.0:
@@ -811,7 +834,7 @@ class Drawer:
             elif shading is not None and shading.image is not None:
                 albedo = _image_texture(shading.image)  # unloadable: its slots keep their tint
                 if albedo is not None:
-                    mod, albedo_image = albedo, True
+                    mod, albedo_kind = albedo, "image"
             sh.uniform_sampler("modulation_image", mod)
             options = (
                 1.0 if it.per_pixel else 0.0,
@@ -833,9 +856,9 @@ class Drawer:
                 tex.six_tones,
                 slot_albedo=shading.slot_albedo if shading is not None else None,
                 slot_add=shading.slot_add if shading is not None else None,
-                albedo_image=albedo_image,
-                generated=albedo_image and shading.generated,
-                texspace=it.arrays.bounds() if albedo_image and shading.generated else None,
+                albedo=albedo_kind,
+                albedo_coords=albedo_coords(shading.coords, it.arrays) if albedo_kind else None,
+                checker_scale=shading.checker if albedo_kind else 0.0,
                 tile_vary=it.tile_vary,
             )
             obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))

@@ -1,10 +1,10 @@
 """What a scene's materials and world give the scene tone model (scene_tone.py): albedo and world light.
 
 Materials: the active output's Surface shader, when it is a Principled BSDF (Base Color) or a Diffuse BSDF
-(Color).  The colour is a constant, or an Image Texture (UV map, or generated coordinates), possibly through
-a Mix (Mix or Multiply) with a constant colour: then the image is sampled per pixel, as the paper's tone
-modulation.  No material: Blender's default grey 0.8.  Anything else: the material's viewport display
-colour, with a note.
+(Color).  The colour is a constant, an Image Texture or a Checker Texture (at UV, generated or object
+coordinates, possibly through a Mapping node without rotation), possibly through a Mix (Mix or Multiply)
+with a constant colour: then the texture is looked up per pixel, as the paper's tone modulation.  No
+material: Blender's default grey 0.8.  Anything else: the material's viewport display colour, with a note.
 
 World: a Background (or Emission) whose Color is a constant (uniform light, colour x strength) or an
 Environment Texture (its irradiance: spherical harmonics, bands 0-1, of a downsampled copy, cached per
@@ -16,7 +16,7 @@ Reads bpy objects passed in (the maths is in core.irradiance; version difference
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -27,16 +27,49 @@ from ..core import irradiance
 DEFAULT_ALBEDO = (0.8, 0.8, 0.8)
 
 
+@dataclass(frozen=True)
+class Coords:
+    """Where a texture is looked up: ``source * scale + offset``, the source being a UV map (z = 0), the
+    generated coordinates or the object's own.
+    """
+
+    source: str = "UV"  # "UV", "Generated" or "Object"
+    uv_map: str = ""  # for "UV"; "" = the active render map
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+UV = Coords("UV")
+GENERATED = Coords("Generated")
+
+
 @dataclass
 class Albedo:
-    """albedo = color * image(uv) + add (image: None = 1)."""
+    """albedo = color * texture + add: the texture is an image's colour, or a checker's 1 and 0 (with
+    color = color1 - color2 and add = color2); without one, texture = 1.
+    """
 
     color: tuple[float, float, float] = DEFAULT_ALBEDO
     add: tuple[float, float, float] = (0.0, 0.0, 0.0)
     image: Any = None
-    uv_map: str = ""  # for the image; "" = the active render map
-    generated: bool = False  # image at generated coordinates
+    checker: float = 0.0  # a Checker Texture's scale (0: no checker)
+    coords: Coords = UV
     note: str = ""
+
+    @property
+    def textured(self) -> bool:
+        return self.image is not None or self.checker != 0.0
+
+    def tinted(self, k: np.ndarray, add: np.ndarray) -> Albedo:
+        """The same texture, ``self * k + add``."""
+        return replace(
+            self, color=tuple(np.asarray(self.color) * k), add=tuple(np.asarray(self.add) * k + add)
+        )
+
+
+def _vec3(v: Any) -> tuple[float, float, float]:
+    x, y, z = (float(c) for c in v)
+    return (x, y, z)
 
 
 def _rgb(v: Any) -> tuple[float, float, float]:
@@ -80,21 +113,67 @@ def _input(node: Any, *names: str) -> Any:
     return None
 
 
+def _coords(node: Any) -> Coords | None:
+    """The coordinates a texture node's Vector input gets (unlinked: generated); None: not readable."""
+    vec = _input(node, "Vector")
+    src = _link_from(vec) if vec is not None else None
+    if src is None:
+        return GENERATED
+    return _coords_from(*src)
+
+
+def _coords_from(n: Any, out: Any, depth: int = 0) -> Coords | None:
+    if n.type == "UVMAP":
+        return Coords("UV", n.uv_map)
+    if (
+        n.type == "TEX_COORD"
+        and out.name in ("UV", "Generated", "Object")
+        and getattr(n, "object", None) is None
+    ):
+        return Coords(out.name)
+    if n.type != "MAPPING" or depth > 4 or n.vector_type not in ("POINT", "TEXTURE"):
+        return None
+    loc, rot, scale, vec = (_input(n, k) for k in ("Location", "Rotation", "Scale", "Vector"))
+    if any(x is None or x.is_linked for x in (loc, rot, scale)) or any(
+        abs(a) > 1e-9 for a in rot.default_value
+    ):
+        return None
+    src = _link_from(vec) if vec is not None else None
+    inner = _coords_from(*src, depth + 1) if src is not None else None
+    k, t = np.asarray(scale.default_value, np.float64), np.asarray(loc.default_value, np.float64)
+    if inner is None or np.any(np.abs(k) < 1e-9):
+        return None
+    if n.vector_type == "TEXTURE":  # the inverse: (v - location) / scale
+        k, t = 1.0 / k, -t / k
+    k2 = np.asarray(inner.scale) * k
+    t2 = np.asarray(inner.offset) * k + t
+    return replace(inner, scale=_vec3(k2), offset=_vec3(t2))
+
+
 def _image_source(node: Any) -> Albedo | None:
-    """An Image Texture node as an albedo image (UV or generated coordinates); None: not readable."""
+    """An Image Texture node as an albedo image; None: not readable."""
     img = node.image
     if img is None:
         return None
     vec = _input(node, "Vector")
-    src = _link_from(vec) if vec is not None else None
-    if src is None:
-        return Albedo((1.0, 1.0, 1.0), image=img)
-    n, out = src
-    if n.type == "UVMAP":
-        return Albedo((1.0, 1.0, 1.0), image=img, uv_map=n.uv_map)
-    if n.type == "TEX_COORD" and out.name in ("UV", "Generated"):
-        return Albedo((1.0, 1.0, 1.0), image=img, generated=out.name == "Generated")
-    return None
+    coords = _coords(node) if vec is not None and vec.is_linked else UV  # unlinked: UV
+    return None if coords is None else Albedo((1.0, 1.0, 1.0), image=img, coords=coords)
+
+
+def _checker_source(node: Any, out: Any) -> Albedo | None:
+    """A Checker Texture node (colours and scale unlinked) as a pattern of 1 and 0; None: not readable."""
+    c1, c2, scale = _input(node, "Color1"), _input(node, "Color2"), _input(node, "Scale")
+    coords = _coords(node)
+    if coords is None or any(x is None or x.is_linked for x in (c1, c2, scale)):
+        return None
+    k = float(scale.default_value)
+    if not np.isfinite(k) or abs(k) < 1e-9:
+        return None
+    if out.identifier == "Fac":  # its name reads "Factor" in Blender 5.3
+        a, b = np.ones(3), np.zeros(3)
+    else:
+        a, b = np.asarray(_rgb(c1.default_value)), np.asarray(_rgb(c2.default_value))
+    return Albedo(_vec3(a - b), _vec3(b), checker=k, coords=coords)
 
 
 def _mix_parts(node: Any) -> tuple[float, Any, Any, str] | None:
@@ -127,29 +206,23 @@ def _color_source(socket: Any, depth: int = 0) -> Albedo | None:
         return Albedo(_rgb(out.default_value))
     if node.type == "TEX_IMAGE" and out.name == "Color":
         return _image_source(node)
+    if node.type == "TEX_CHECKER":
+        return _checker_source(node, out)
     parts = _mix_parts(node) if depth < 4 else None
     if parts is None:
         return None
     f, a_in, b_in, blend = parts
     a, b = _color_source(a_in, depth + 1), _color_source(b_in, depth + 1)
-    if a is None or b is None or (a.image is not None and b.image is not None):
+    if a is None or b is None or (a.textured and b.textured):
         return None
-    img, const = (a, b) if b.image is None else (b, a)
+    tex, const = (a, b) if not b.textured else (b, a)
     k = np.asarray(const.color)
     if blend == "MULTIPLY":
-        # lerp(A, A * B, f): the image side times (1 - f + f * constant).
-        tint = 1.0 - f + f * k
-        return Albedo(
-            tuple(np.asarray(img.color) * tint),
-            tuple(np.asarray(img.add) * tint),
-            img.image,
-            img.uv_map,
-            img.generated,
-        )
+        # lerp(A, A * B, f): the textured side times (1 - f + f * constant).
+        return tex.tinted(1.0 - f + f * k, np.zeros(3))
     if blend == "MIX":
-        w_img = 1.0 - f if img is a else f
-        add = np.asarray(img.add) * w_img + k * (1.0 - w_img)
-        return Albedo(tuple(np.asarray(img.color) * w_img), tuple(add), img.image, img.uv_map, img.generated)
+        w_tex = 1.0 - f if tex is a else f
+        return tex.tinted(np.full(3, w_tex), k * (1.0 - w_tex))
     return None
 
 

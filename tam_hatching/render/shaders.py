@@ -146,9 +146,9 @@ def pack_object_data(
     six_tones: Any = None,
     slot_albedo: Any = None,
     slot_add: Any = None,
-    albedo_image: bool = False,
-    generated: bool = False,
-    texspace: tuple[Any, Any] | None = None,
+    albedo: str = "",
+    albedo_coords: tuple[bool, Any, Any] | None = None,
+    checker_scale: float = 0.0,
     tile_vary: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
 ) -> np.ndarray:
     """Float32 array of the ObjectData uniform buffer (see scene_data.glsl).
@@ -156,8 +156,9 @@ def pack_object_data(
     ``modulation``: (strength, image width, image height, last mip level), or a strength alone.
     ``slot_albedo``: (k, 4) per material slot (rgb base colour, w: 1 = times the albedo image),
     ``slot_add``: (k, 3) added after the image; default: Blender's grey 0.8 in every slot.
-    ``albedo_image``: an image is bound to the modulation sampler as albedo; ``generated``: sampled at
-    generated coordinates, (object position - lo) / (hi - lo) with ``texspace`` = (lo, hi).
+    ``albedo``: "image" (bound to the modulation sampler), "checker" (Blender's Checker Texture of scale
+    ``checker_scale``) or "" (none), looked up at ``(source - lo) * inv`` with ``albedo_coords`` = (source
+    is the object position, else (UV, 0); lo; inv), see ``pipeline.albedo_coords``.
     ``tile_vary``: (patches on, tile offset u, v, patch seed), see ``pipeline.tile_vary``.
     """
     m = np.asarray([list(r) for r in model], dtype=np.float64)
@@ -176,11 +177,11 @@ def pack_object_data(
     data[48:56] = size_f
     data[56:64] = lods
     data[64:72] = six[:8]
-    data[72:76] = (1.0 if albedo_image else 0.0, 1.0 if generated else 0.0, 0.0, 0.0)
-    if texspace is not None:
-        lo, hi = (np.asarray(v, dtype=np.float64) for v in texspace)
-        data[76:79] = lo
-        data[80:83] = 1.0 / np.where(np.abs(hi - lo) > 1e-12, hi - lo, 1.0)
+    from_position, lo, inv = albedo_coords or (False, np.zeros(3), np.ones(3))
+    kind = {"": 0.0, "image": 1.0, "checker": 2.0}[albedo]
+    data[72:76] = (kind, 1.0 if from_position else 0.0, checker_scale, 0.0)
+    data[76:79] = lo
+    data[80:83] = inv
     alb = np.zeros((MAX_SLOTS, 4), np.float32)
     alb[:, :3] = 0.8
     if slot_albedo is not None:

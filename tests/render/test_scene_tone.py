@@ -193,6 +193,36 @@ def textured_scene():
     light("SUN", direction=(0.3, 0.5, -0.8), energy=4.0)
 
 
+def procedural_scene():
+    """Checker Textures as tutorials use them: the floor's at its default (generated) coordinates, the
+    sphere's at UV through a Mapping node, mixed into a colour."""
+    new_scene("AgX", world=(0.1, 0.1, 0.1))
+    fm, fb = diffuse("floor", (1, 1, 1), principled=True)
+    chk = fm.node_tree.nodes.new("ShaderNodeTexChecker")
+    chk.inputs["Scale"].default_value = 3.0
+    chk.inputs["Color1"].default_value = (0.8, 0.8, 0.8, 1.0)
+    chk.inputs["Color2"].default_value = (0.05, 0.05, 0.05, 1.0)
+    fm.node_tree.links.new(chk.outputs["Color"], fb.inputs["Base Color"])
+    sm, sb = diffuse("sphere", (1, 1, 1))
+    nt = sm.node_tree
+    coords, mapping = nt.nodes.new("ShaderNodeTexCoord"), nt.nodes.new("ShaderNodeMapping")
+    mapping.inputs["Scale"].default_value = (2.0, 1.0, 1.0)
+    mapping.inputs["Location"].default_value = (0.25, 0.0, 0.0)
+    sc = nt.nodes.new("ShaderNodeTexChecker")
+    sc.inputs["Scale"].default_value = 3.0
+    mix = nt.nodes.new("ShaderNodeMix")
+    mix.data_type, mix.blend_type = "RGBA", "MULTIPLY"
+    sockets = {i.identifier: i for i in mix.inputs}
+    sockets["Factor_Float"].default_value = 1.0
+    sockets["B_Color"].default_value = (0.9, 0.5, 0.2, 1.0)
+    nt.links.new(coords.outputs["UV"], mapping.inputs["Vector"])
+    nt.links.new(mapping.outputs["Vector"], sc.inputs["Vector"])
+    nt.links.new(sc.outputs["Fac"], sockets["A_Color"])
+    nt.links.new(next(o for o in mix.outputs if o.identifier == "Result_Color"), sb.inputs["Color"])
+    sphere_on_floor(sm, fm)
+    light("SUN", direction=(0.3, 0.5, -0.8), energy=4.0)
+
+
 def backface_scene():
     """Planes seen from behind (one mirrored by a negative scale), lit from the camera's side."""
     new_scene("Standard", world=(0.05, 0.05, 0.05))
@@ -225,6 +255,7 @@ BUILDERS = {
     "environment_turned": lambda: environment_scene(math.radians(120)),
     "coloured": coloured_scene,
     "textured": textured_scene,
+    "procedural": procedural_scene,
     "backface": backface_scene,
     "exposure_plus1": lambda: exposure_scene(1.0),
     "exposure_minus1": lambda: exposure_scene(-1.0),
@@ -268,7 +299,7 @@ def compare(eevee_png: str, tam_png: str) -> tuple[float, np.ndarray, np.ndarray
 GROUPS = {
     "suns": "sun_standard_0,sun_standard_40,sun_standard_70,sun_agx_0,sun_agx_40,sun_agx_70",
     "lights": "point,spot,area,world,environment,environment_turned",
-    "materials": "coloured,textured,backface,exposure_plus1,exposure_minus1",
+    "materials": "coloured,textured,procedural,backface,exposure_plus1,exposure_minus1",
 }
 
 
