@@ -194,7 +194,8 @@ void main()
     /* Per-pixel lighting. */
     light = lights_at(N, v_wpos);
   }
-  g_dark = tone_at(N, light, albedo_at(v_slot, v_opos, v_muv), modulation_at(v_muv, dFdx(v_muv), dFdy(v_muv)));
+  g_dark = tone_at(N, light, albedo_at(v_slot, v_opos, v_muv), modulation_at(v_muv, dFdx(v_muv), dFdy(v_muv)),
+                   emission_at(v_slot));
 
   vec3 refl;
   if (obj.options.y > 0.5) {

@@ -32,7 +32,8 @@ void main()
 
 #ifdef SCHEME_BLEND6
   /* Praun 2001: blend weights of white + 6 tones from the VERTEX tone, interpolated across the triangle. */
-  float d = tone_at(N, v_light, albedo_at(slot, pos, muv), modulation_at(muv, vec2(0.0), vec2(0.0)));
+  float d = tone_at(N, v_light, albedo_at(slot, pos, muv), modulation_at(muv, vec2(0.0), vec2(0.0)),
+                    emission_at(slot));
   float k[7] = float[7](0.0, obj.six_tones_a.x, obj.six_tones_a.y, obj.six_tones_a.z, obj.six_tones_a.w, obj.six_tones_b.x,
                         obj.six_tones_b.y);
   float w[7] = float[7](0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);

@@ -44,5 +44,6 @@ struct ObjectData {
   vec4 texspace_inv;
   vec4 slot_albedo[MAX_SLOTS];/* rgb: base colour of material slot i (scene-linear), w: times the image */
   vec4 slot_add[MAX_SLOTS];   /* rgb: added after the image (a Mix node's constant side) */
+  vec4 slot_emission[MAX_SLOTS]; /* rgb: light the slot's material gives off (scene-linear) */
   vec4 tile_vary;             /* x: patches on, yz: the object's tile offset, w: the object's patch seed */
 };

@@ -289,6 +289,7 @@ class ObjectShading:
     slot_albedo: np.ndarray  # (k, 4): rgb, w = times the texture
     slot_add: np.ndarray  # (k, 3)
     image: Any = None
+    slot_emission: np.ndarray | None = None  # (k, 3) scene-linear, None: none
     checker: float = 0.0  # a checker's scale instead of an image (0: none)
     coords: scene_shading.Coords = scene_shading.UV
     notes: list[str] | None = None
@@ -308,14 +309,15 @@ def object_shading(obj: Any, s: Any) -> ObjectShading:
         return grey
     albedo = np.zeros((len(mats), 4))
     add = np.zeros((len(mats), 3))
-    out = ObjectShading(albedo, add, notes=[])
+    emission = np.zeros((len(mats), 3))
+    out = ObjectShading(albedo, add, slot_emission=emission, notes=[])
     # The modulation image takes the one sampler: an image then gives its slots their tint alone.
     override = s.modulation_image is not None
     for i, mat in enumerate(mats):
         a = scene_shading.material_albedo(mat)
         if a.note:
             out.notes.append(a.note)
-        albedo[i, :3], add[i] = a.color, a.add
+        albedo[i, :3], add[i], emission[i] = a.color, a.add, a.emission
         if not a.textured or (override and a.image is not None):
             continue
         if not out.textured:
@@ -856,6 +858,7 @@ class Drawer:
                 tex.six_tones,
                 slot_albedo=shading.slot_albedo if shading is not None else None,
                 slot_add=shading.slot_add if shading is not None else None,
+                slot_emission=shading.slot_emission if shading is not None else None,
                 albedo=albedo_kind,
                 albedo_coords=albedo_coords(shading.coords, it.arrays) if albedo_kind else None,
                 checker_scale=shading.checker if albedo_kind else 0.0,

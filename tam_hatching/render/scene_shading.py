@@ -3,7 +3,8 @@
 Materials: the active output's Surface shader, when it is a Principled BSDF (Base Color) or a Diffuse BSDF
 (Color).  The colour is a constant, an Image Texture or a Checker Texture (at UV, generated or object
 coordinates, possibly through a Mapping node without rotation), possibly through a Mix (Mix or Multiply)
-with a constant colour: then the texture is looked up per pixel, as the paper's tone modulation.  No
+with a constant colour: then the texture is looked up per pixel, as the paper's tone modulation.  Emission
+(a Principled BSDF's constant Emission Color x Strength, or an Emission shader) adds its light.  No
 material: Blender's default grey 0.8.  Anything else: the material's viewport display colour, with a note.
 
 World: a Background (or Emission) whose Color is a constant (uniform light, colour x strength) or an
@@ -54,6 +55,7 @@ class Albedo:
     image: Any = None
     checker: float = 0.0  # a Checker Texture's scale (0: no checker)
     coords: Coords = UV
+    emission: tuple[float, float, float] = (0.0, 0.0, 0.0)  # light the surface gives off (scene-linear)
     note: str = ""
 
     @property
@@ -67,7 +69,10 @@ class Albedo:
         )
 
 
-def _vec3(v: Any) -> tuple[float, float, float]:
+Vec3 = tuple[float, float, float]
+
+
+def _vec3(v: Any) -> Vec3:
     x, y, z = (float(c) for c in v)
     return (x, y, z)
 
@@ -248,6 +253,12 @@ def material_albedo(mat: Any) -> Albedo:
     if src is None:
         return Albedo((0.0, 0.0, 0.0))  # no surface shader: EEVEE draws it black
     node = src[0]
+    if node.type == "EMISSION":
+        emission = _emission(node, "Color", "Strength")
+        if emission is None:
+            fallback.note = f"material '{mat.name}': emission not read, its viewport display colour is used"
+            return fallback
+        return Albedo((0.0, 0.0, 0.0), emission=emission)
     socket = None
     if node.type == "BSDF_PRINCIPLED":
         socket = _input(node, "Base Color")
@@ -263,7 +274,29 @@ def material_albedo(mat: Any) -> Albedo:
             "its viewport display colour is used"
         )
         return fallback
+    if node.type == "BSDF_PRINCIPLED":
+        emission = _emission(node, ("Emission Color", "Emission"), "Emission Strength")
+        if emission is None:
+            result.note = f"material '{mat.name}': emission not read (a texture?), left out"
+        else:
+            result.emission = emission
     return result
+
+
+def _emission(
+    node: Any, color_names: str | tuple[str, ...], strength_name: str
+) -> tuple[float, float, float] | None:
+    """Colour x strength of an emission (both constants); None: not readable."""
+    names = (color_names,) if isinstance(color_names, str) else color_names
+    color, strength = _input(node, *names), _input(node, strength_name)
+    if color is None or strength is None:
+        return (0.0, 0.0, 0.0)
+    k = float(strength.default_value) if not strength.is_linked else float("nan")
+    if not strength.is_linked and k == 0.0:
+        return (0.0, 0.0, 0.0)
+    if color.is_linked or not np.isfinite(k):
+        return None
+    return _vec3(np.asarray(_rgb(color.default_value)) * max(k, 0.0))
 
 
 # --- world ---------------------------------------------------------------------------------------------

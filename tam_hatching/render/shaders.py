@@ -133,7 +133,17 @@ def pack_scene_data(
     return data
 
 
-OBJECT_DATA_FLOATS = 16 + 16 + 4 * 13 + 8 * MAX_SLOTS + 4
+OBJECT_DATA_FLOATS = 16 + 16 + 4 * 13 + 12 * MAX_SLOTS + 4
+
+
+def _per_slot(values: Any) -> np.ndarray:
+    """(MAX_SLOTS, 4): rgb per material slot (later slots repeat slot 0), zeros by default."""
+    out = np.zeros((MAX_SLOTS, 4), np.float32)
+    if values is not None:
+        b = np.asarray(values, dtype=np.float32).reshape(-1, 3)[:MAX_SLOTS]
+        out[: len(b), :3] = b
+        out[len(b) :, :3] = b[0] if len(b) else 0.0
+    return out
 
 
 def pack_object_data(
@@ -146,6 +156,7 @@ def pack_object_data(
     six_tones: Any = None,
     slot_albedo: Any = None,
     slot_add: Any = None,
+    slot_emission: Any = None,
     albedo: str = "",
     albedo_coords: tuple[bool, Any, Any] | None = None,
     checker_scale: float = 0.0,
@@ -156,6 +167,7 @@ def pack_object_data(
     ``modulation``: (strength, image width, image height, last mip level), or a strength alone.
     ``slot_albedo``: (k, 4) per material slot (rgb base colour, w: 1 = times the albedo image),
     ``slot_add``: (k, 3) added after the image; default: Blender's grey 0.8 in every slot.
+    ``slot_emission``: (k, 3) light given off (scene-linear); default none.
     ``albedo``: "image" (bound to the modulation sampler), "checker" (Blender's Checker Texture of scale
     ``checker_scale``) or "" (none), looked up at ``(source - lo) * inv`` with ``albedo_coords`` = (source
     is the object position, else (UV, 0); lo; inv), see ``pipeline.albedo_coords``.
@@ -188,14 +200,11 @@ def pack_object_data(
         a = np.asarray(slot_albedo, dtype=np.float32).reshape(-1, 4)[:MAX_SLOTS]
         alb[: len(a)] = a
         alb[len(a) :] = a[0] if len(a) else alb[len(a) :]
-    add = np.zeros((MAX_SLOTS, 4), np.float32)
-    if slot_add is not None:
-        b = np.asarray(slot_add, dtype=np.float32).reshape(-1, 3)[:MAX_SLOTS]
-        add[: len(b), :3] = b
-        add[len(b) :, :3] = b[0] if len(b) else 0.0
+    add = _per_slot(slot_add)
     data[84 : 84 + 4 * MAX_SLOTS] = alb.ravel()
     data[84 + 4 * MAX_SLOTS : 84 + 8 * MAX_SLOTS] = add.ravel()
-    data[84 + 8 * MAX_SLOTS :] = tile_vary
+    data[84 + 8 * MAX_SLOTS : 84 + 12 * MAX_SLOTS] = _per_slot(slot_emission).ravel()
+    data[84 + 12 * MAX_SLOTS :] = tile_vary
     return data
 
 

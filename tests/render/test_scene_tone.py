@@ -223,6 +223,28 @@ def procedural_scene():
     light("SUN", direction=(0.3, 0.5, -0.8), energy=4.0)
 
 
+def emissive_scene():
+    """Light given off: a Principled BSDF's Emission on the sphere, an Emission shader on a panel."""
+    new_scene("AgX", world=(0.1, 0.1, 0.1))
+    sm, sb = diffuse("glow", (0.2, 0.2, 0.2), principled=True)
+    sb.inputs["Emission Color"].default_value = (1.0, 0.6, 0.3, 1.0)
+    sb.inputs["Emission Strength"].default_value = 0.6
+    sphere, _ = sphere_on_floor(sm)
+    pm = bpy.data.materials.new("panel")
+    compat.use_node_tree(pm)
+    nt = pm.node_tree
+    nt.nodes.clear()
+    em = nt.nodes.new("ShaderNodeEmission")
+    em.inputs["Color"].default_value = (0.2, 0.4, 0.8, 1.0)
+    em.inputs["Strength"].default_value = 1.5
+    nt.links.new(em.outputs[0], nt.nodes.new("ShaderNodeOutputMaterial").inputs["Surface"])
+    bpy.ops.mesh.primitive_plane_add(size=1.6, location=(-2.2, 0.5, 1.2), rotation=(math.radians(80), 0, 0))
+    panel = bpy.context.object
+    panel.data.materials.append(pm)
+    hatch_finely(panel)
+    light("SUN", direction=(0.3, 0.5, -0.8), energy=2.0)
+
+
 def backface_scene():
     """Planes seen from behind (one mirrored by a negative scale), lit from the camera's side."""
     new_scene("Standard", world=(0.05, 0.05, 0.05))
@@ -256,6 +278,7 @@ BUILDERS = {
     "coloured": coloured_scene,
     "textured": textured_scene,
     "procedural": procedural_scene,
+    "emissive": emissive_scene,
     "backface": backface_scene,
     "exposure_plus1": lambda: exposure_scene(1.0),
     "exposure_minus1": lambda: exposure_scene(-1.0),
@@ -299,7 +322,7 @@ def compare(eevee_png: str, tam_png: str) -> tuple[float, np.ndarray, np.ndarray
 GROUPS = {
     "suns": "sun_standard_0,sun_standard_40,sun_standard_70,sun_agx_0,sun_agx_40,sun_agx_70",
     "lights": "point,spot,area,world,environment,environment_turned",
-    "materials": "coloured,textured,procedural,backface,exposure_plus1,exposure_minus1",
+    "materials": "coloured,textured,procedural,emissive,backface,exposure_plus1,exposure_minus1",
 }
 
 
