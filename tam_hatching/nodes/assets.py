@@ -147,15 +147,20 @@ def tam_from_block(ng: bpy.types.NodeTree) -> Tam | None:
     return tam
 
 
-def get_tam_for_object(obj: bpy.types.Object) -> Tam | None:
-    """The TAM an object is drawn with, or None (then the scene's default style applies)."""
+def tam_block_for_object(obj: bpy.types.Object) -> Any:
+    """The carrier of the TAM an object is drawn with, or None (then the scene's default applies)."""
     settings: Any = getattr(obj, "tam_hatching", None)
     if settings is None:
         return None
     ng = settings.tam
     if ng is None and getattr(settings, "tam_name", None):
         ng = bpy.data.node_groups.get(settings.tam_name)
-    return tam_from_block(ng)
+    return ng if is_tam(ng) else None
+
+
+def get_tam_for_object(obj: bpy.types.Object) -> Tam | None:
+    """The TAM an object is drawn with, or None (then the scene's default style applies)."""
+    return tam_from_block(tam_block_for_object(obj))
 
 
 def default_carrier(key: str) -> Any:

@@ -55,6 +55,7 @@ from ..nodes.assets import (
     default_carrier,
     get_tam_for_object,
     new_tam,
+    tam_block_for_object,
     tam_from_block,
 )
 from . import color_management, gpu_textures, mesh_batches, scene_shading, scene_tone, shaders, surfaces
@@ -126,7 +127,7 @@ def store_default_tams(engine_id: str) -> list[Any]:
     for scene in bpy.data.scenes:
         if scene.library is not None or scene.render.engine != engine_id:
             continue
-        if any(get_tam_for_object(o) is None for o in assignable(scene.objects)):
+        if any(tam_block_for_object(o) is None for o in assignable(scene.objects)):
             needed.setdefault(default_key(*_default_settings(scene)), scene)
     kept = []
     for key, scene in needed.items():
