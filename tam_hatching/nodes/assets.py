@@ -35,6 +35,7 @@ TAM_KEY = "tam_hatching_tam"  # bytes: the .tam file
 HASH_KEY = "tam_hatching_hash"  # str: blake2b of the bytes
 INFO_KEY = "tam_hatching_info"  # dict: summary for the interface
 ACTIVE_KEY = "tam_hatching_active_tam"  # on a Scene: the TAM made last (ID pointer)
+DEFAULT_KEY = "tam_hatching_default"  # str on a carrier saved as a scene default (render/pipeline.py)
 NODE_TREE_TYPE = "ShaderNodeTree"
 ICON_SIZE = 32
 ASSET_TAG = "TAM"
@@ -146,15 +147,28 @@ def tam_from_block(ng: bpy.types.NodeTree) -> Tam | None:
     return tam
 
 
-def get_tam_for_object(obj: bpy.types.Object) -> Tam | None:
-    """The TAM an object is drawn with, or None (then the scene's default style applies)."""
+def tam_block_for_object(obj: bpy.types.Object) -> Any:
+    """The carrier of the TAM an object is drawn with, or None (then the scene's default applies)."""
     settings: Any = getattr(obj, "tam_hatching", None)
     if settings is None:
         return None
     ng = settings.tam
     if ng is None and getattr(settings, "tam_name", None):
         ng = bpy.data.node_groups.get(settings.tam_name)
-    return tam_from_block(ng)
+    return ng if is_tam(ng) else None
+
+
+def get_tam_for_object(obj: bpy.types.Object) -> Tam | None:
+    """The TAM an object is drawn with, or None (then the scene's default style applies)."""
+    return tam_from_block(tam_block_for_object(obj))
+
+
+def default_carrier(key: str) -> Any:
+    """The carrier saved as the scene default named `key` (render/pipeline.py default_key), or None."""
+    for ng in bpy.data.node_groups:
+        if ng.get(DEFAULT_KEY) == key and is_tam(ng):
+            return ng
+    return None
 
 
 def info(ng: bpy.types.NodeTree) -> dict[str, Any]:

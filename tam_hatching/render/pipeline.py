@@ -19,7 +19,8 @@ Workbench/EEVEE render ran in the process):
     render_frame(...) -> RenderedFrame: the same pixels with the display curve and the frame's notes.
     display_to_linear(rgba, curve=None) -> the render-result pixels (curve: the scene's display curve).
     resolve_tam(obj, scene) -> the Tam an object is drawn with (its own, or the scene's default style).
-    default_tam(style, tones, size, levels, seed) -> the built-in TAM (core/builtins.py, cached on disk).
+    default_tam(style, tones, size, levels, seed) -> a scene default: the copy saved in the .blend, else the
+        built-in TAM (core/builtins.py, cached on disk); store_default_tams(engine_id) saves them in the file.
     collect_items(depsgraph) -> DrawItems (no GPU); camera_view(depsgraph, camera, w, h) -> View;
     prepare_lights / make_scene_ubo / Drawer.draw_items / Drawer.draw_lines: the steps render_image and
     the viewport (rendered_viewport.draw_view) share.
@@ -29,6 +30,7 @@ view transform).  Settings: properties.py (obj.tam_hatching, scene.tam_hatching)
 
 from __future__ import annotations
 
+import json
 import math
 import zlib
 from collections.abc import Iterable
@@ -36,6 +38,7 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any
 
+import bpy
 import numpy as np
 import numpy.typing as npt
 from mathutils import Matrix, Vector
@@ -45,7 +48,16 @@ from ..core.builtins import builtin_sizes, builtin_tam
 from ..core.display_curve import standard_curve
 from ..core.raster import LUMA
 from ..core.tam import Tam
-from ..nodes.assets import cache_dir, get_tam_for_object
+from ..nodes.assets import (
+    DEFAULT_KEY,
+    assignable,
+    cache_dir,
+    default_carrier,
+    get_tam_for_object,
+    new_tam,
+    tam_block_for_object,
+    tam_from_block,
+)
 from . import color_management, gpu_textures, mesh_batches, scene_shading, scene_tone, shaders, surfaces
 
 
@@ -56,15 +68,45 @@ class NoCameraError(RuntimeError):
 # --- TAMs -------------------------------------------------------------------------------------------------
 
 
+def default_key(style: str, tones: int, size: int, levels: int, seed: int) -> str:
+    """What names a scene's default TAM: the settings a user picks, not the generator's version, so a default
+    saved in a .blend keeps its look on a machine whose add-on or numpy differ.
+    """
+    return json.dumps([str(style), int(tones), list(builtin_sizes(size, levels)), int(seed)])
+
+
+def _default_settings(scene: Any) -> tuple[str, int, int, int, int]:
+    s = scene.tam_hatching
+    return s.default_style, s.default_tones, s.default_size, s.default_levels, s.default_seed
+
+
 @lru_cache(maxsize=16)
-def default_tam(
-    style: str = "hatch", tones: int = 64, size: int = 256, levels: int = 4, seed: int = 1
-) -> Tam:
+def builtin_default(style: str, tones: int, size: int, levels: int, seed: int) -> Tam:
     """The built-in TAM of a style, the same one *Add Built-in TAM* adds: from the built-ins' file cache, else
     generated (takes seconds) and cached there; kept per process and parameter set.
     """
     sizes = builtin_sizes(size, levels)
     return builtin_tam(style, int(tones), sizes, int(seed), folder=cache_dir())
+
+
+def default_tam(
+    style: str = "hatch", tones: int = 64, size: int = 256, levels: int = 4, seed: int = 1
+) -> Tam:
+    """A scene's default TAM: the copy saved in the open .blend (store_default_tams), else the built-in."""
+    carrier = default_carrier(default_key(style, tones, size, levels, seed))
+    if carrier is not None:
+        try:
+            tam = tam_from_block(carrier)
+        except ValueError as exc:  # damaged: the built-in is the same TAM
+            print(f"TAM Hatching: {exc}; using the built-in default instead", flush=True)
+            tam = None
+        if tam is not None:
+            return tam
+    return builtin_default(style, int(tones), int(size), int(levels), int(seed))
+
+
+def scene_default_tam(scene: Any) -> Tam:
+    return default_tam(*_default_settings(scene))
 
 
 def resolve_tam(obj: Any, scene: Any) -> Tam:
@@ -73,8 +115,33 @@ def resolve_tam(obj: Any, scene: Any) -> Tam:
         tam = get_tam_for_object(obj.original)
     if tam is not None:
         return tam
-    s = scene.tam_hatching
-    return default_tam(s.default_style, s.default_tones, s.default_size, s.default_levels, s.default_seed)
+    return scene_default_tam(scene)
+
+
+def store_default_tams(engine_id: str) -> list[Any]:
+    """Save each hatched scene's default TAM into the .blend (a carrier node group) where an object is drawn
+    with it, so that any machine renders the file without generating it, and drop the saved defaults
+    nothing needs any more.  Runs before a save, on the main thread.  Returns the carriers kept.
+    """
+    needed: dict[str, Any] = {}
+    for scene in bpy.data.scenes:
+        if scene.library is not None or scene.render.engine != engine_id:
+            continue
+        if any(tam_block_for_object(o) is None for o in assignable(scene.objects)):
+            needed.setdefault(default_key(*_default_settings(scene)), scene)
+    kept = []
+    for key, scene in needed.items():
+        carrier = default_carrier(key)
+        if carrier is None:
+            label = scene.tam_hatching.default_style.replace("_", " ").title()
+            carrier = new_tam(scene_default_tam(scene), f"TAM Default {label}")
+            carrier[DEFAULT_KEY] = key
+        kept.append(carrier)
+    for ng in list(bpy.data.node_groups):
+        # Only the fake user left: no object was given it by hand.
+        if ng.library is None and DEFAULT_KEY in ng and ng not in kept and ng.users <= int(ng.use_fake_user):
+            bpy.data.node_groups.remove(ng)
+    return kept
 
 
 # --- colour -------------------------------------------------------------------------------------------------
@@ -218,14 +285,19 @@ def tile_vary(name: str, on: bool, seed: int) -> tuple[float, float, float, floa
 
 @dataclass
 class ObjectShading:
-    """An object's albedo for the scene tone model: per material slot, and the one image sampled."""
+    """An object's albedo for the scene tone model: per material slot, and the one texture looked up."""
 
-    slot_albedo: np.ndarray  # (k, 4): rgb, w = times the image
+    slot_albedo: np.ndarray  # (k, 4): rgb, w = times the texture
     slot_add: np.ndarray  # (k, 3)
     image: Any = None
-    uv_map: str = ""  # the image's UV map ("" = the active render map)
-    generated: bool = False
+    slot_emission: np.ndarray | None = None  # (k, 3) scene-linear, None: none
+    checker: float = 0.0  # a checker's scale instead of an image (0: none)
+    coords: scene_shading.Coords = scene_shading.UV
     notes: list[str] | None = None
+
+    @property
+    def textured(self) -> bool:
+        return self.image is not None or self.checker != 0.0
 
 
 def object_shading(obj: Any, s: Any) -> ObjectShading:
@@ -238,30 +310,50 @@ def object_shading(obj: Any, s: Any) -> ObjectShading:
         return grey
     albedo = np.zeros((len(mats), 4))
     add = np.zeros((len(mats), 3))
-    out = ObjectShading(albedo, add, notes=[])
+    emission = np.zeros((len(mats), 3))
+    out = ObjectShading(albedo, add, slot_emission=emission, notes=[])
+    # The modulation image takes the one sampler: an image then gives its slots their tint alone.
     override = s.modulation_image is not None
     for i, mat in enumerate(mats):
         a = scene_shading.material_albedo(mat)
         if a.note:
             out.notes.append(a.note)
-        albedo[i, :3], add[i] = a.color, a.add
-        if a.image is None:
+        albedo[i, :3], add[i], emission[i] = a.color, a.add, a.emission
+        if not a.textured or (override and a.image is not None):
             continue
-        if out.image is None and not override:
-            out.image, out.uv_map, out.generated = a.image, a.uv_map, a.generated
-        if a.image is out.image and a.uv_map == out.uv_map and a.generated == out.generated:
+        if not out.textured:
+            out.image, out.checker, out.coords = a.image, a.checker, a.coords
+        if (a.image, a.checker, a.coords) == (out.image, out.checker, out.coords):
             albedo[i, 3] = 1.0
         else:
-            # One image per object: the others' slots take their tint alone.
-            out.notes.append(f"object '{obj.name}': only one base-colour image is sampled per object")
+            # One texture per object: the others' slots take their tint alone.
+            out.notes.append(f"object '{obj.name}': only one base-colour texture is looked up per object")
     return out
 
 
 def muv_map(s: Any, shading: ObjectShading | None) -> str:
-    """The UV map of the ``muv`` attribute: the modulation image's, else the base-colour image's."""
-    if s.modulation_image is not None or shading is None or shading.image is None:
+    """The UV map of the ``muv`` attribute: the modulation image's, else the base-colour texture's."""
+    if s.modulation_image is not None or shading is None or not shading.textured:
         return s.modulation_uv_map
-    return shading.uv_map
+    return shading.coords.uv_map
+
+
+def albedo_coords(
+    coords: scene_shading.Coords, arrays: mesh_batches.MeshArrays
+) -> tuple[bool, np.ndarray, np.ndarray]:
+    """(from the position, lo, inv): the shader looks textures up at ``(source - lo) * inv``, the source
+    being the object position or (UV, 0).  Generated coordinates map the texture space, Blender's way: the
+    bounds, an axis of no extent taken as 2 wide about its middle (so a flat plane lies at 0.5).
+    """
+    k, t = np.asarray(coords.scale, np.float64), np.asarray(coords.offset, np.float64)
+    lo, size = np.zeros(3), np.ones(3)
+    if coords.source == "Generated":
+        b_lo, b_hi = arrays.bounds()
+        flat = (b_hi - b_lo) <= 1e-12
+        lo = np.where(flat, 0.5 * (b_lo + b_hi) - 1.0, b_lo)
+        size = np.where(flat, 2.0, b_hi - b_lo)
+    # co = (p - lo) / size * k + t = (p - (lo - t * size / k)) * (k / size)
+    return coords.source != "UV", lo - t * size / k, k / size
 
 
 def make_item(
@@ -768,7 +860,7 @@ class Drawer:
         # the demo's frame, measured with the caches cleared).
         opaque = all(sf.alpha.cuts_nothing for sf in it.slot_surfaces if sf.draw)
         shading = it.shading
-        albedo_image = False
+        albedo_kind = "checker" if shading is not None and shading.checker != 0.0 else ""
         mod = white
         modulation = None
         if it.modulation_strength > 0.0:
@@ -777,7 +869,8 @@ class Drawer:
         elif shading is not None and shading.image is not None:
             albedo = _image_texture(shading.image)  # unloadable: its slots keep their tint
             if albedo is not None:
-                mod, albedo_image = albedo, True
+                mod, albedo_kind = albedo, "image"
+        coords = albedo_coords(shading.coords, it.arrays) if shading is not None and albedo_kind else None
         options = (
             1.0 if it.per_pixel else 0.0,
             0.0 if it.arrays.has_uv else 1.0,
@@ -798,9 +891,10 @@ class Drawer:
             tex.six_tones,
             slot_albedo=shading.slot_albedo if shading is not None else None,
             slot_add=shading.slot_add if shading is not None else None,
-            albedo_image=albedo_image,
-            generated=albedo_image and shading.generated,
-            texspace=it.arrays.bounds() if albedo_image and shading.generated else None,
+            slot_emission=shading.slot_emission if shading is not None else None,
+            albedo=albedo_kind,
+            albedo_coords=coords,
+            checker_scale=shading.checker if shading is not None and albedo_kind else 0.0,
             tile_vary=it.tile_vary,
         )
         obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))

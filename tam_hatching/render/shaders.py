@@ -133,7 +133,17 @@ def pack_scene_data(
     return data
 
 
-OBJECT_DATA_FLOATS = 16 + 16 + 4 * 13 + 8 * MAX_SLOTS + 4
+OBJECT_DATA_FLOATS = 16 + 16 + 4 * 13 + 12 * MAX_SLOTS + 4
+
+
+def _per_slot(values: Any) -> np.ndarray:
+    """(MAX_SLOTS, 4): rgb per material slot (later slots repeat slot 0), zeros by default."""
+    out = np.zeros((MAX_SLOTS, 4), np.float32)
+    if values is not None:
+        b = np.asarray(values, dtype=np.float32).reshape(-1, 3)[:MAX_SLOTS]
+        out[: len(b), :3] = b
+        out[len(b) :, :3] = b[0] if len(b) else 0.0
+    return out
 
 
 def pack_object_data(
@@ -146,9 +156,10 @@ def pack_object_data(
     six_tones: Any = None,
     slot_albedo: Any = None,
     slot_add: Any = None,
-    albedo_image: bool = False,
-    generated: bool = False,
-    texspace: tuple[Any, Any] | None = None,
+    slot_emission: Any = None,
+    albedo: str = "",
+    albedo_coords: tuple[bool, Any, Any] | None = None,
+    checker_scale: float = 0.0,
     tile_vary: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
 ) -> np.ndarray:
     """Float32 array of the ObjectData uniform buffer (see scene_data.glsl).
@@ -156,8 +167,10 @@ def pack_object_data(
     ``modulation``: (strength, image width, image height, last mip level), or a strength alone.
     ``slot_albedo``: (k, 4) per material slot (rgb base colour, w: 1 = times the albedo image),
     ``slot_add``: (k, 3) added after the image; default: Blender's grey 0.8 in every slot.
-    ``albedo_image``: an image is bound to the modulation sampler as albedo; ``generated``: sampled at
-    generated coordinates, (object position - lo) / (hi - lo) with ``texspace`` = (lo, hi).
+    ``slot_emission``: (k, 3) light given off (scene-linear); default none.
+    ``albedo``: "image" (bound to the modulation sampler), "checker" (Blender's Checker Texture of scale
+    ``checker_scale``) or "" (none), looked up at ``(source - lo) * inv`` with ``albedo_coords`` = (source
+    is the object position, else (UV, 0); lo; inv), see ``pipeline.albedo_coords``.
     ``tile_vary``: (patches on, tile offset u, v, patch seed), see ``pipeline.tile_vary``.
     """
     m = np.asarray([list(r) for r in model], dtype=np.float64)
@@ -176,25 +189,22 @@ def pack_object_data(
     data[48:56] = size_f
     data[56:64] = lods
     data[64:72] = six[:8]
-    data[72:76] = (1.0 if albedo_image else 0.0, 1.0 if generated else 0.0, 0.0, 0.0)
-    if texspace is not None:
-        lo, hi = (np.asarray(v, dtype=np.float64) for v in texspace)
-        data[76:79] = lo
-        data[80:83] = 1.0 / np.where(np.abs(hi - lo) > 1e-12, hi - lo, 1.0)
+    from_position, lo, inv = albedo_coords or (False, np.zeros(3), np.ones(3))
+    kind = {"": 0.0, "image": 1.0, "checker": 2.0}[albedo]
+    data[72:76] = (kind, 1.0 if from_position else 0.0, checker_scale, 0.0)
+    data[76:79] = lo
+    data[80:83] = inv
     alb = np.zeros((MAX_SLOTS, 4), np.float32)
     alb[:, :3] = 0.8
     if slot_albedo is not None:
         a = np.asarray(slot_albedo, dtype=np.float32).reshape(-1, 4)[:MAX_SLOTS]
         alb[: len(a)] = a
         alb[len(a) :] = a[0] if len(a) else alb[len(a) :]
-    add = np.zeros((MAX_SLOTS, 4), np.float32)
-    if slot_add is not None:
-        b = np.asarray(slot_add, dtype=np.float32).reshape(-1, 3)[:MAX_SLOTS]
-        add[: len(b), :3] = b
-        add[len(b) :, :3] = b[0] if len(b) else 0.0
+    add = _per_slot(slot_add)
     data[84 : 84 + 4 * MAX_SLOTS] = alb.ravel()
     data[84 + 4 * MAX_SLOTS : 84 + 8 * MAX_SLOTS] = add.ravel()
-    data[84 + 8 * MAX_SLOTS :] = tile_vary
+    data[84 + 8 * MAX_SLOTS : 84 + 12 * MAX_SLOTS] = _per_slot(slot_emission).ravel()
+    data[84 + 12 * MAX_SLOTS :] = tile_vary
     return data
 
 
