@@ -5,7 +5,9 @@ level still short of the column's tone by how much of it lands on paper and by h
 around it (its darkness blurred over a few texels), so strokes go into the gaps and spacing comes out even;
 it goes into the coarsest such level and every finer one, so image (level, tone) holds all strokes of
 (level, lighter tones) and of (coarser levels, same tone). Strokes are only ever added: nesting holds by
-construction.
+construction. Each pass scores several groups of candidates at once (each around its own hole) and takes
+the winners that lie too far apart to change each other's scores, so a pass adds up to a few dozen strokes
+where the finest levels alone are short of the tone.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from .palette import palette_color, parse_palette
-from .raster import Canvas, coverages, stroke_image
+from .raster import Canvas, Patch, coverages, stroke_image
 from .strokes import Stroke, StrokeArrays
 from .styles import Candidates, StyleParams, propose, stroke_grain, style_params, width_profile
 from .tam import Tam, check_sizes, check_tones
@@ -52,6 +54,16 @@ _FIT_SAMPLES = 33  # samples along a candidate where _fit looks for the ends of 
 _FIT_MIN = 0.15  # the shortest a candidate is cut to, as a fraction of its length
 _STEP = 3.0  # texels between scoring samples along a candidate
 _MIN_LENGTH_SCALE = 0.25  # the shortest fill-in stroke, as a fraction of the style's length
+# Several strokes per pass: groups of candidates scored together, the best of each taken where no winner
+# with a better score lies within _REACH texels of it at the coarsest level it goes into (about what a
+# stroke changes of the scores around it: its own texels and the bulk of the blurs). Strokes farther
+# apart do not change each other's scores, so each is the best of its group as if chosen alone. The
+# groups are as many as fit _FILL of the tile with such reaches, at most _MAX_GROUPS.
+_REACH = 16.0
+_FILL = 0.5
+_MAX_GROUPS = 24
+_STEP_MEAN = 0.2  # weight of the newest stroke in the running mean of the darkness strokes add
+_SLACK = 2.0  # a pass takes at most 1 / _SLACK of the strokes any of its levels still needs
 
 Progress = Callable[[float], bool | None]
 
@@ -133,22 +145,24 @@ class _Blurred:
         """Blurred darkness of each level at tile points (..., 2), bilinear between cell centres:
         (len(levels), ...).
         """
-        lv = np.asarray(levels)
-        shape = (-1,) + (1,) * (pts.ndim - 1)
-        n, base, mask = self.n[lv].reshape(shape), self.base[lv].reshape(shape), self.mask[lv].reshape(shape)
-        # x and y side by side in the last axis: half the calls.
-        q = np.stack([pts[..., 0], 1.0 - pts[..., 1]], axis=-1)
-        xy = q * n[..., None] - 0.5
-        xy0 = np.floor(xy)
-        fxy = xy - xy0
-        cr0 = xy0.astype(np.int64) & mask[..., None]
-        cr1 = (cr0 + 1) & mask[..., None]
-        fx, fy, c0, r0, c1, r1 = fxy[..., 0], fxy[..., 1], cr0[..., 0], cr0[..., 1], cr1[..., 0], cr1[..., 1]
-        r0, r1 = base + r0 * n, base + r1 * n
-        g = self.flat
-        top = g[r0 + c0] * (1 - fx) + g[r0 + c1] * fx
-        bot = g[r1 + c0] * (1 - fx) + g[r1 + c1] * fx
-        return top * (1 - fy) + bot * fy
+        # Single precision is plenty for positions on grids of at most 256 cells.
+        u = pts[..., 0].astype(np.float32)
+        v = np.float32(1.0) - pts[..., 1].astype(np.float32)
+        out = np.empty((len(levels), *pts.shape[:-1]))
+        for k, lv in enumerate(levels):
+            n, mask, grid = int(self.n[lv]), int(self.mask[lv]), self.grids[lv]
+            x = u * np.float32(n) - np.float32(0.5)
+            y = v * np.float32(n) - np.float32(0.5)
+            x0, y0 = np.floor(x), np.floor(y)
+            fx, fy = x - x0, y - y0
+            c0 = x0.astype(np.int64) & mask
+            r0 = y0.astype(np.int64) & mask
+            c1 = (c0 + 1) & mask
+            r0, r1 = r0 * n, ((r0 + 1) & mask) * n
+            top = grid[r0 + c0] * (1 - fx) + grid[r0 + c1] * fx
+            bot = grid[r1 + c0] * (1 - fx) + grid[r1 + c1] * fx
+            out[k] = top * (1 - fy) + bot * fy
+        return out
 
 
 def _length_scale(p: StyleParams, canvases: Sequence[Canvas], active: Sequence[int], target: float) -> float:
@@ -165,23 +179,104 @@ def _length_scale(p: StyleParams, canvases: Sequence[Canvas], active: Sequence[i
     return float(np.clip(scale, _MIN_LENGTH_SCALE, 1.0))
 
 
-def _centres(rng: np.random.Generator, n: int, blurred: _Blurred, active: Sequence[int]) -> np.ndarray:
-    """Candidate centres: the n lightest of _CENTRE_POOL * n random points (blurred darkness summed over the
-    active levels), so candidates start in the gaps rather than anywhere; a share _HOLE of them start
-    within a cell of the lightest cell of the finest active level's grid (at most _HOLE_CELLS across;
-    that sum sampled at its cells), so the largest hole is always tried.
+def _centres(
+    rng: np.random.Generator, n: int, groups: int, blurred: _Blurred, active: Sequence[int], reach: float
+) -> np.ndarray:
+    """Candidate centres, n per group: the lightest of _CENTRE_POOL * n random points per candidate
+    (blurred darkness summed over the active levels), dealt out to the groups by rank, so candidates
+    start in the gaps rather than anywhere; a share _HOLE of each group's start within a cell of one of
+    the lightest holes of the finest active level's grid (at most _HOLE_CELLS across; that sum sampled at
+    its cells), the groups' holes at least `reach` apart, so the largest holes are always tried.
     """
-    pts = rng.random((n * _CENTRE_POOL, 2))
+    total = n * groups
+    pts = rng.random((total * _CENTRE_POOL, 2))
     if n == 1 or _CENTRE_POOL == 1:
-        return pts[:n]
+        return pts[:total]
     dark = _level_sum(blurred.sample(active, pts))
-    out = pts[np.argsort(dark, kind="stable")[:n]]
+    out = pts[np.argsort(dark, kind="stable")[:total]].reshape(n, groups, 2).transpose(1, 0, 2).copy()
     cells = min(int(blurred.n[active[0]]), _HOLE_CELLS)
     grid = _level_sum([blurred.at_cells(lv, cells) for lv in active])
-    row, col = divmod(int(np.argmin(grid)), cells)
+    holes = _holes(grid.reshape(cells, cells), groups, reach)
     h = max(1, round(_HOLE * n))
-    hole = np.array([(col + 0.5) / cells, 1.0 - (row + 0.5) / cells])
-    out[:h] = (hole + (rng.random((h, 2)) - 0.5) / cells) % 1.0
+    jitter = (rng.random((len(holes), h, 2)) - 0.5) / cells
+    out[: len(holes), :h] = (holes[:, None, :] + jitter) % 1.0
+    return out.reshape(total, 2)
+
+
+def _holes(grid: np.ndarray, count: int, apart: float) -> np.ndarray:
+    """Up to `count` tile points (u, v) at cell centres of a wrapped darkness grid: the lightest cell,
+    then the lightest local minima at least `apart` (tile units) from those already taken.
+    """
+    cells = len(grid)
+    if count == 1:
+        flat = np.array([int(np.argmin(grid))])
+    else:
+        low = np.ones(grid.shape, bool)
+        for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
+            shifted = np.roll(grid, (dy, dx), axis=(0, 1))
+            low &= grid <= shifted
+            low &= grid <= np.roll(grid, (-dy, -dx), axis=(0, 1))
+        minima = np.flatnonzero(low)
+        flat = minima[np.argsort(grid.ravel()[minima], kind="stable")[: 4 * count]]
+    row, col = np.divmod(flat, cells)
+    pts = np.stack([(col + 0.5) / cells, 1.0 - (row + 0.5) / cells], axis=-1)
+    if len(pts) <= 1:
+        return pts
+    d = pts[:, None, :] - pts[None, :, :]
+    d -= np.rint(d)
+    near = (d * d).sum(axis=-1) < apart * apart
+    taken: list[int] = []
+    free = np.ones(len(pts), bool)
+    for i in range(len(pts)):
+        if free[i]:
+            taken.append(i)
+            if len(taken) == count:
+                break
+            free &= ~near[i]
+    return pts[taken]
+
+
+def _groups(
+    p: StyleParams, canvases: _Canvases, active: Sequence[int], target: float, span: float, step: np.ndarray
+) -> tuple[int, float]:
+    """How many groups of candidates this pass, and the reach (tile units) that keeps their winners apart
+    (see _REACH), for strokes about `span` long (tile units). Every winner goes into every active level,
+    so there are no more groups than whole strokes any active level still needs, at `step` (per level,
+    the darkness its recent strokes added); within a stroke of its tone a level gets one at a time,
+    shortened to fit (_length_scale).
+    """
+    reach = (_REACH + 2.0 * p.width) / float(canvases.size[active[-1]])
+    area = 2.0 * reach * (span + 2.0 * reach)
+    need = min(max(target - canvases[lv].darkness, 0.0) / max(step[lv], 1e-9) for lv in active)
+    k = min(_FILL / area, _MAX_GROUPS, np.floor(need / _SLACK))
+    return max(int(k), 1), reach
+
+
+def _apart(points: np.ndarray, reach: float) -> list[int]:
+    """Of polylines (k, m, 2) in tile units, taken in order, those that lie at least about `reach` from
+    every one taken before on the wrapped tile: their samples, every reach / 2 along them, in cells of
+    reach / 2, none within two cells of a taken one's.
+    """
+    k, m, _ = points.shape
+    if k == 1:
+        return [0]
+    cells = max(int(2.0 / reach), 1)
+    if m == 1:
+        line = points
+    else:
+        length = np.linalg.norm(np.diff(points, axis=1), axis=-1).sum(axis=1).max()
+        line = _resampler(m, int(np.clip(np.ceil(length * cells) + 1, 2, 512)))[0] @ points
+    cr = np.floor(line * cells).astype(np.int64) % cells
+    flat = cr[..., 1] * cells + cr[..., 0]  # (k, samples)
+    dy, dx = np.divmod(np.arange(25), 5)
+    ring = ((cr[..., 1, None] + dy - 2) % cells) * cells + (cr[..., 0, None] + dx - 2) % cells
+    ring = ring.reshape(k, -1)
+    taken = np.zeros(cells * cells, bool)
+    out = []
+    for g in range(k):
+        if not taken[ring[g]].any():
+            out.append(g)
+            taken[flat[g]] = True
     return out
 
 
@@ -224,6 +319,24 @@ def _along(m: int, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 @cache
+def _resampler(m: int, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Matrices (k, m) and (k, m - 1) that take a polyline's m points to the k positions of _along, and
+    its m - 1 segments to the segment each position lies in: a product instead of gathers along an axis
+    (much the cheaper in numpy for many candidates at once).
+    """
+    _, i, f = _along(m, k)
+    rows = np.arange(k)
+    lerp = np.zeros((k, m))
+    lerp[rows, i] = 1.0 - f[0, :, 0]
+    lerp[rows, i + 1] += f[0, :, 0]
+    pick = np.zeros((k, max(m - 1, 1)))
+    pick[rows, i] = 1.0
+    for a in (lerp, pick):
+        a.setflags(write=False)
+    return lerp, pick
+
+
+@cache
 def _unit(m: int) -> np.ndarray:
     u = np.linspace(0.0, 1.0, m)
     u.setflags(write=False)
@@ -247,8 +360,8 @@ def _fit(
     if m == 1:
         return cand
     k = _FIT_SAMPLES
-    s, i, f = _along(m, k)
-    line = pts[:, i] + f * (pts[:, i + 1] - pts[:, i])
+    s = _along(m, k)[0]
+    line = _resampler(m, k)[0] @ pts
     # The blurred grid sums len(_SIGMAS) blurs that each keep the mean: this is local darkness.
     local = blurred.sample(active, line).sum(axis=0) / (len(active) * len(_SIGMAS))
     blocked = local > target
@@ -280,46 +393,55 @@ def _score(
     """Per candidate, summed over the active levels: the fraction of its centre line and of the paper just
     beyond its edges that is still paper, less the blurred darkness around it (relative to the target).
 
-    A cheap estimate from samples along the stroke; the chosen stroke's real gain is measured exactly
-    afterwards.
+    A cheap estimate from samples along the stroke, every _STEP texels at the finest active level and as
+    many texels apart at the coarser ones (fewer samples there); the chosen stroke's real gain is
+    measured exactly afterwards.
     """
     pts = cand.points
     n, m, _ = pts.shape
+    finest = int(canvases.size[active[0]])
     if m == 1:
-        centre = pts
         ring = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
         w = cand.widths[:, :, None, None]
-        offsets = np.concatenate(
-            [np.zeros_like(w) * ring[None, None, :1], 0.3 * w * ring, (0.5 * w + _NEAR) * ring], axis=2
-        )
+        across = np.concatenate([np.zeros_like(w) * ring[None, None, :1], 0.3 * w * ring], axis=2)
+        offsets = np.concatenate([across, (0.5 * w + _NEAR) * ring], axis=2) * _FLIP  # (n, 1, 9, 2)
+        centre = pts
     else:
         d = np.diff(pts, axis=1)
         seg = np.linalg.norm(d, axis=-1)
-        k = int(np.clip(np.ceil(seg.sum(axis=1).max() * canvases.size[active[0]] / _STEP), 4, 48))
-        _, i, f = _along(m, k)
-        centre = pts[:, i] + f * d[:, i]
-        tangent = d / np.maximum(seg[..., None], 1e-12)  # per segment, then at the samples
-        normal = np.stack([-tangent[..., 1], tangent[..., 0]], axis=-1)[:, i]
-        w = cand.widths[:, i] + f[..., 0] * (cand.widths[:, i + 1] - cand.widths[:, i])
+        k = int(np.clip(np.ceil(seg.sum(axis=1).max() * finest / _STEP), 4, 48))
+        lerp, pick = _resampler(m, k)
+        centre = lerp @ pts
+        # The unit normal (-dv, du) per segment, at the samples, in texel offsets (column, row).
+        normal = pick @ (-d[..., ::-1] / np.maximum(seg[..., None], 1e-12))
         # Across the stroke: its own footprint, then a little beyond each edge, so that of two strokes
         # on paper the one farther from its neighbours wins.
-        across = np.array([-1.0, 0.0, 1.0])[None, None, :] * (0.5 * w + _NEAR)[:, :, None]
-        across[:, :, 1] = 0.0
-        offsets = normal[:, :, None, :] * across[..., None]
-    centre4, gap_pts = centre[None, :, :, None, :], centre[:, ::2]
-    lv = np.asarray(active)
-    size = canvases.size[lv].reshape(-1, 1, 1, 1)
+        offsets = normal * (cand.widths @ (0.5 * lerp.T) + _NEAR)[..., None]
     # Column and row side by side in the last axis (v runs up, rows down): half the calls.
-    q = np.stack([centre4[..., 0], 1.0 - centre4[..., 1]], axis=-1)
-    cr = np.floor(q * size[..., None] + offsets * _FLIP).astype(np.int64) & (size[..., None] - 1)
-    paper = canvases.light[canvases.base[lv].reshape(-1, 1, 1, 1) + cr[..., 1] * size + cr[..., 0]]
-    paper = paper.reshape(len(lv), n, -1).mean(axis=2)
-    # Lighter surroundings win: among candidates that all land on paper, the one in the widest gap.
-    gap = blurred.sample(active, gap_pts).reshape(len(lv), n, -1).mean(axis=2)
+    # Single precision is plenty for texel positions of at most 1024 tiles across, and faster.
+    q = np.stack([centre[..., 0], 1.0 - centre[..., 1]], axis=-1).astype(np.float32)
+    offsets = offsets.astype(np.float32)
     total = np.zeros(n)
-    for a, b in zip(paper, gap, strict=True):
-        total += a
-        total -= _GAP_WEIGHT * b / max(target, 0.05)
+    for lv in active:
+        size = int(canvases.size[lv])
+        stride = max(1, min(finest // size, q.shape[1] // 4))
+        # Offsets are a few texels: shifted by whole tiles the positions are positive, and truncation
+        # is floor.
+        at = q[:, ::stride] * np.float32(size) + np.float32(4 * size)
+        if m == 1:
+            xy = at[:, :, None, :] + offsets
+        else:
+            off = offsets[:, ::stride]
+            xy = np.empty((*at.shape[:2], 3, 2), np.float32)
+            xy[:, :, 0] = at
+            np.add(at, off, out=xy[:, :, 1])
+            np.subtract(at, off, out=xy[:, :, 2])
+        cr = xy.astype(np.int64) & (size - 1)
+        paper = canvases.light[int(canvases.base[lv]) + cr[..., 1] * size + cr[..., 0]]
+        total += paper.reshape(n, -1).mean(axis=1)
+        # Lighter surroundings win: among candidates that all land on paper, the one in the widest gap.
+        gap = blurred.sample([lv], centre[:, :: 2 * stride])[0].reshape(n, -1).mean(axis=1)
+        total -= _GAP_WEIGHT * gap / max(target, 0.05)
     return total
 
 
@@ -366,38 +488,65 @@ def generate(
     columns: list[int] = []
     stalled = np.zeros(n_lev, bool)
     shrink = np.ones(n_lev)  # per level: length factor of its strokes from here on
+    # Per level: darkness that a stroke adds, a running mean (the first guess: a whole stroke on paper).
+    length = 0.0 if params.shape == "dot" else 0.5 * (params.length[0] + params.length[1])
+    step = np.array([max(length * s, 1.0) * params.width / s**2 for s in size_t])
+    span = length  # running mean length of the strokes taken (they are cut to their gaps)
 
     for j, target in enumerate(tone_arr):
         color = np.zeros(3) if pal is None else palette_color(pal, target)
         done = stalled.copy()
         recent: list[deque[float]] = [deque(maxlen=_STALL_WINDOW) for _ in range(n_lev)]
+        grain = stroke_grain(params, target)
         while len(strokes) < max_strokes:
             active = [lv for lv in range(n_lev) if not done[lv] and canvases[lv].darkness < target]
             if not active:
                 break
-            centres = _centres(rng, int(candidates), blurred, active)
+            n = int(candidates)
             scale = _length_scale(params, canvases, active, target) * shrink[active[-1]]
-            cand = propose(params, rng, int(candidates), target, centres, scale)
+            groups, reach = _groups(params, canvases, active, target, min(span, scale * length), step)
+            centres = _centres(rng, n, groups, blurred, active, reach)
+            cand = propose(params, rng, n * groups, target, centres, scale, groups=groups)
             cand = _fit(params, cand, blurred, active, target)
-            best = int(np.argmax(_score(cand, canvases, blurred, active, target)))
-            stroke = Stroke(
-                cand.points[best], cand.widths[best], cand.opacity[best], color, order=len(strokes)
-            )
-            grain = stroke_grain(params, target)
-            start = _commit(stroke, canvases, blurred, active, done, target, grain, image, recent)
-            if start is None:
-                continue
-            strokes.append(stroke)
-            levels.append(start)
-            columns.append(j)
-            for lv in active:
-                r = recent[lv]
-                if len(r) == _STALL_WINDOW and np.mean(r) < _STALL_EFFICIENCY:
-                    if shrink[lv] > _MIN_SHRINK and params.shape != "dot":
-                        shrink[lv] *= 0.5
-                        r.clear()
-                    else:
-                        stalled[lv] = done[lv] = True
+            score = _score(cand, canvases, blurred, active, target).reshape(groups, n)
+            best = np.argmax(score, axis=1) + n * np.arange(groups)
+            ranked = best[np.argsort(-score.ravel()[best], kind="stable")]
+            picks = _apart(cand.points[ranked], reach)
+            batch = [
+                Stroke(cand.points[i], cand.widths[i], cand.opacity[i], color, order=len(strokes) + q)
+                for q, i in enumerate(ranked[picks][: max_strokes - len(strokes)])
+            ]
+            patches = coverages(batch, [c.size for c in canvases[: active[-1] + 1]], grain, image)
+            inked: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in range(n_lev)]
+            for stroke, patch in zip(batch, patches, strict=True):
+                # The winners go in one by one, each to the levels still short of the tone after the
+                # ones before it.
+                now = [lv for lv in active if not done[lv] and canvases[lv].darkness < target]
+                start = (
+                    None
+                    if not now
+                    else _commit(patch, color, canvases, now, done, target, recent, inked, step)
+                )
+                if start is None:
+                    break  # every level of the pass is done
+                strokes.append(stroke)
+                levels.append(start)
+                columns.append(j)
+                for lv in now:
+                    r = recent[lv]
+                    if len(r) == _STALL_WINDOW and np.mean(r) < _STALL_EFFICIENCY:
+                        if shrink[lv] > _MIN_SHRINK and params.shape != "dot":
+                            shrink[lv] *= 0.5
+                            r.clear()
+                        else:
+                            stalled[lv] = done[lv] = True
+            if batch and params.shape != "dot":
+                taken = np.mean([np.linalg.norm(np.diff(b.points, axis=0), axis=1).sum() for b in batch])
+                span += _STEP_MEAN * (float(taken) - span)
+            for lv, parts in enumerate(inked):
+                if parts:
+                    index, dark = (np.concatenate(a) for a in zip(*parts, strict=True))
+                    blurred.add(lv, index, dark)
         else:
             stalled[:] = True  # stroke budget spent: nothing darker can be reached
         for lv, c in enumerate(canvases):
@@ -419,28 +568,29 @@ def generate(
 
 
 def _commit(
-    stroke: Stroke,
+    patches: list[Patch],
+    color: np.ndarray,
     canvases: _Canvases,
-    blurred: _Blurred,
     active: list[int],
     done: np.ndarray,
     target: float,
-    grain: float,
-    image: np.ndarray | None,
     recent: list[deque],
+    inked: list[list[tuple[np.ndarray, np.ndarray]]],
+    step: np.ndarray,
 ) -> int | None:
-    """Add the stroke to the coarsest active level that it does not overshoot, and every finer one.
+    """Add a stroke (its patches at every level down to the coarsest active one) to the coarsest active
+    level that it does not overshoot, and every finer one; the darkness it adds goes to `inked` per level
+    (for the blurred grids, brought up to date once per pass: scoring does not look at them in between).
 
     Returns that coarsest level, or None when every active level is better off without the stroke
     (those levels are then marked done for this column).
     """
-    patches = coverages(stroke, [c.size for c in canvases[: max(active) + 1]], grain, image)
     trials: dict[int, tuple] = {}
 
     def trial(lv: int) -> tuple:
         if lv not in trials:
             patch = patches[lv]
-            trials[lv] = (patch, *canvases[lv].trial(patch, stroke.color[: canvases[lv].values.shape[-1]]))
+            trials[lv] = (patch, *canvases[lv].trial(patch, color[: canvases[lv].values.shape[-1]]))
         return trials[lv]
 
     remaining = list(active)
@@ -457,7 +607,8 @@ def _commit(
             area = float(patch.alpha.sum())
             if lv in active and area > 0:
                 recent[lv].append(gain * canvases[lv].size ** 2 / area)
-            blurred.add(lv, patch.index, canvases[lv].light.reshape(-1)[patch.index] - new_light)
+            step[lv] += _STEP_MEAN * (gain - step[lv])
+            inked[lv].append((patch.index, canvases[lv].light.reshape(-1)[patch.index] - new_light))
             canvases[lv].commit(patch, new, new_light, gain)
         return start
     return None

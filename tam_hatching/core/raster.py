@@ -21,7 +21,7 @@ import numpy as np
 
 from .strokes import Stroke
 
-_PIECE = 8.0  # texels: longest piece of a stroke's polyline looked at on its own
+_PIECE = 16.0  # texels: longest piece of a stroke's polyline looked at on its own
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 MODES = ("ink", "chalk")
 _IMAGE_ROWS = 8  # a stroke image is box-filtered to this many rows: strokes are a few texels wide
@@ -73,27 +73,31 @@ def stroke_image(path: str) -> np.ndarray:
 
 
 def outlines(
-    stroke: Stroke, sizes: Sequence[int]
+    strokes: Sequence[Stroke], sizes: Sequence[int]
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The stroke in pixel coordinates at each size, one after the other: points (n, 2) as (x right,
-    y down), half widths, opacity and arc-length fraction (0 at the start, 1 at the end), split into pieces
-    of <= _PIECE texels; and the number of points at each size.
+    """Strokes of one point count in pixel coordinates at each size, stroke by stroke and size by size, one
+    after the other: points (n, 2) as (x right, y down), half widths, opacity and arc-length fraction (0 at
+    the start, 1 at the end), split into pieces of <= _PIECE texels; and the number of points of each
+    (stroke, size) instance.
     """
-    n_sizes = len(sizes)
-    size = np.asarray(sizes, np.float64)[:, None]
-    pts = stroke.points - np.floor(stroke.points[0])  # wrap the stroke so it starts inside the tile
-    m = len(pts)
-    xy = np.stack([pts[:, 0] * size, (1.0 - pts[:, 1]) * size], axis=-1)  # (sizes, m, 2)
-    hw, op = np.tile(stroke.widths * 0.5, n_sizes), np.tile(stroke.opacity, n_sizes)
+    n_inst = len(strokes) * len(sizes)
+    size = np.tile(np.asarray(sizes, np.float64), len(strokes))[:, None]
+    # Wrap each stroke so it starts inside the tile.
+    pts = np.stack([s.points - np.floor(s.points[0]) for s in strokes])
+    m = pts.shape[1]
+    pts = np.repeat(pts, len(sizes), axis=0)
+    xy = np.stack([pts[..., 0] * size, (1.0 - pts[..., 1]) * size], axis=-1)  # (instances, m, 2)
+    hw = np.repeat(np.stack([s.widths for s in strokes]) * 0.5, len(sizes), axis=0).ravel()
+    op = np.repeat(np.stack([s.opacity for s in strokes]), len(sizes), axis=0).ravel()
     if m == 1:
-        return xy.reshape(-1, 2), hw, op, np.zeros(n_sizes), np.ones(n_sizes, np.int64)
+        return xy.reshape(-1, 2), hw, op, np.zeros(n_inst), np.ones(n_inst, np.int64)
     seg = np.linalg.norm(np.diff(xy, axis=1), axis=2)
     pieces = np.maximum(np.ceil(seg / _PIECE).astype(np.int64), 1)
-    # Parameter of every point: segment i, fraction f in [0, 1); and a last one per size, at f = 1 on its
-    # last segment.
-    ends = np.ones((n_sizes, 1), np.int64)
+    # Parameter of every point: segment i, fraction f in [0, 1); and a last one per instance, at f = 1 on
+    # its last segment.
+    ends = np.ones((n_inst, 1), np.int64)
     per = np.concatenate([pieces, ends], axis=1).ravel()
-    start = np.concatenate([np.arange(m - 1), [m - 2]])[None, :] + m * np.arange(n_sizes)[:, None]
+    start = np.concatenate([np.arange(m - 1), [m - 2]])[None, :] + m * np.arange(n_inst)[:, None]
     i = np.repeat(start.ravel(), per)
     f = (np.arange(len(i)) - np.repeat(np.cumsum(per) - per, per)) / np.repeat(per, per)
     f[np.cumsum(pieces.sum(axis=1) + 1) - 1] = 1.0
@@ -103,11 +107,12 @@ def outlines(
         return a[i] + fa * (a[i + 1] - a[i])
 
     counts = pieces.sum(axis=1) + 1
-    arc = np.concatenate([np.zeros((n_sizes, 1)), np.cumsum(seg, axis=1)], axis=1)
+    arc = np.concatenate([np.zeros((n_inst, 1)), np.cumsum(seg, axis=1)], axis=1)
     total = np.repeat(arc[:, -1], counts)
     along = lerp(arc.ravel()) / np.where(total > 0, total, 1.0)
     if not np.all(total > 0):  # a stroke of no length: the fraction by point
-        along = np.concatenate([np.linspace(0.0, 1.0, c) for c in counts])
+        by_point = np.concatenate([np.linspace(0.0, 1.0, c) for c in counts])
+        along = np.where(total > 0, along, by_point)
     return lerp(xy.reshape(-1, 2)), lerp(hw), lerp(op), along, counts
 
 
@@ -187,8 +192,9 @@ def _segment_field(
     h = hw[ia] + t * (hw[ib] - hw[ia])
     near = dist < h + 0.71  # farther than half a pixel's diagonal beyond the edge: no ink
     # From here on only the pairs near the stroke (most of the boxes' pixels are not).
+    keep = np.flatnonzero(near)
     seg, ia, ib, sx, sy, sl2, tr, t, ex, ey, dist, h = (
-        v[near] for v in (seg, ia, ib, sx, sy, sl2, tr, t, ex, ey, dist, h)
+        v[keep] for v in (seg, ia, ib, sx, sy, sl2, tr, t, ex, ey, dist, h)
     )
     cov = np.zeros_like(dist)
     inner = (sl2 > 0) & (tr > 0) & (tr < 1)
@@ -241,32 +247,40 @@ def _grain(index: np.ndarray, seed: int) -> np.ndarray:
 
 def coverage(stroke: Stroke, size: int, grain: float = 0.0, image: np.ndarray | None = None) -> Patch:
     """Anti-aliased coverage of a stroke on a size x size toroidal tile (`image`: see stroke_image)."""
-    return coverages(stroke, (size,), grain, image)[0]
+    return coverages([stroke], (size,), grain, image)[0][0]
 
 
 def coverages(
-    stroke: Stroke, sizes: Sequence[int], grain: float = 0.0, image: np.ndarray | None = None
-) -> list[Patch]:
-    """coverage() of one stroke at several sizes, in one pass over all their pixels (the cost of a stroke
-    is mostly per call, not per pixel).
+    strokes: Sequence[Stroke], sizes: Sequence[int], grain: float = 0.0, image: np.ndarray | None = None
+) -> list[list[Patch]]:
+    """coverage() of several strokes at several sizes (per stroke, per size), in one pass over all their
+    pixels (the cost of a stroke is mostly per call, not per pixel). Every stroke's patches are the same
+    as coverage() gives it alone: the work is elementwise, each (stroke, size) kept apart.
     """
-    xy, hw, op, along, counts = outlines(stroke, sizes)
-    first = np.cumsum(counts) - counts  # each size's first point in the joined arrays
-    if counts[0] == 1:  # dots: one point and one "segment" per size
+    if not strokes:
+        return []
+    if (
+        len({len(s.points) for s in strokes}) > 1
+    ):  # one point count per pass (the generator's strokes all have the same)
+        return [coverages([s], sizes, grain, image)[0] for s in strokes]
+    xy, hw, op, along, counts = outlines(strokes, sizes)
+    n_inst = len(counts)
+    first = np.cumsum(counts) - counts  # each instance's first point in the joined arrays
+    if len(strokes[0].points) == 1:  # dots: one point and one "segment" each
         sa = sb = first
-        level = np.arange(len(sizes))
+        inst = np.arange(n_inst)
     else:
         sa = np.concatenate([f + np.arange(c - 1) for f, c in zip(first, counts, strict=True)])
         sb = sa + 1
-        level = np.repeat(np.arange(len(sizes)), counts - 1)
+        inst = np.repeat(np.arange(n_inst), counts - 1)
     seg, px, py = _pairs(xy, hw, sa, sb)
     near, ink = _segment_field(px + 0.5, py + 0.5, xy, hw, op, along, sa, sb, seg, image)
     seg, px, py = seg[near], px[near], py[near]
     # Pairs to pixels of the tile: each pixel as dark as its darkest segment; strokes that overlap
-    # themselves through the wrap meet in the same pixel. Sizes are kept apart by an offset per size.
-    size = np.asarray(sizes, np.int64)
+    # themselves through the wrap meet in the same pixel. Instances are kept apart by an offset each.
+    size = np.tile(np.asarray(sizes, np.int64), len(strokes))
     base = np.cumsum(size * size) - size * size
-    lv = level[seg]
+    lv = inst[seg]
     sz = size[lv]
     flat = (py % sz) * sz + (px % sz) + base[lv]
     order = np.argsort(flat, kind="stable")
@@ -275,13 +289,17 @@ def coverages(
     alpha = np.maximum.reduceat(ink[order], starts).astype(np.float32)
     flat = flat[starts]
     cut = np.searchsorted(flat, base[1:])
-    out = []
-    for s, b, idx, a in zip(sizes, base, np.split(flat, cut), np.split(alpha, cut), strict=True):
+    out: list[list[Patch]] = [[] for _ in strokes]
+    parts = zip(size, base, np.split(flat, cut), np.split(alpha, cut), strict=True)
+    for k, (s, b, idx, a) in enumerate(parts):
+        stroke = strokes[k // len(sizes)]
         index = idx - b
         if grain > 0:
-            a = a * (1.0 - grain * _grain(index, stroke.order + 1))
+            # A Python float, whatever the caller passed: a numpy float64 would promote the product to
+            # double precision and round differently (the images must not depend on the caller).
+            a = a * (1.0 - float(grain) * _grain(index, stroke.order + 1))
         nz = a > 0
-        out.append(Patch(index[nz], a[nz], s))
+        out[k // len(sizes)].append(Patch(index[nz], a[nz], int(s)))
     return out
 
 

@@ -191,10 +191,14 @@ def propose(
     tone: float,
     centre: np.ndarray | None = None,
     length_scale: float = 1.0,
+    groups: int = 1,
 ) -> Candidates:
     """Draw n random candidate strokes for a column of the given darkness (around `centre`, (n, 2) tile
-    points, when given; uniformly random otherwise), lengths scaled by `length_scale`.
+    points, when given; uniformly random otherwise), lengths scaled by `length_scale`; in `groups` runs
+    of n / groups that each pick their direction (see below).
     """
+    if groups < 1 or n % groups:
+        raise ValueError(f"{n} candidates do not split into {groups} groups")
     centre = rng.random((n, 2)) if centre is None else centre
     length = rng.uniform(p.length[0], p.length[1], n) * length_scale
     width = p.width * np.clip(1.0 + p.width_jitter * rng.standard_normal(n), 0.3, 3.0)
@@ -215,12 +219,12 @@ def propose(
         tangent = np.stack([-np.sin(phi), np.cos(phi)], axis=-1)
         normal = np.stack([-tangent[..., 1], tangent[..., 0]], axis=-1)
     else:
-        # One direction for the whole batch: a cross stroke scored against parallel ones would always
-        # lose (it crosses more ink), and the second direction would never appear.
-        angle = p.angle
-        if p.cross_angle is not None and tone >= p.cross_from and rng.random() < 0.5:
-            angle += p.cross_angle
-        theta = np.radians(angle + p.angle_jitter * rng.standard_normal(n))
+        # One direction for each group: a cross stroke scored against parallel ones would always lose
+        # (it crosses more ink), and the second direction would never appear.
+        angle = np.full(groups, p.angle)
+        if p.cross_angle is not None and tone >= p.cross_from:
+            angle += p.cross_angle * (rng.random(groups) < 0.5)
+        theta = np.radians(np.repeat(angle, n // groups) + p.angle_jitter * rng.standard_normal(n))
         d = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
         normal = np.broadcast_to(np.stack([-d[:, 1], d[:, 0]], axis=-1)[:, None, :], (n, m, 2))
         bend = (p.curvature * length * rng.uniform(-1.0, 1.0, n))[:, None] * (1.0 - s * s)
