@@ -63,6 +63,11 @@ _REACH = 16.0
 _FILL = 0.5
 _MAX_GROUPS = 24
 _STEP_MEAN = 0.2  # weight of the newest stroke in the running mean of the darkness strokes add
+# Within _LAST of its recent strokes' darkness of its tone, the coarsest level's next stroke is, where the
+# best would overshoot, the one of the best _LAST_CHOICE whose exact ink brings it nearest (more choice
+# spaces the last strokes less evenly).
+_LAST = 1.5
+_LAST_CHOICE = 8
 _SLACK = 2.0  # a pass takes at most 1 / _SLACK of the strokes any of its levels still needs
 
 Progress = Callable[[float], bool | None]
@@ -445,6 +450,37 @@ def _score(
     return total
 
 
+def _nearest_tone(
+    cand: Candidates,
+    order: np.ndarray,
+    canvases: _Canvases,
+    lv: int,
+    target: float,
+    color: np.ndarray,
+    stroke_order: int,
+    grain: float,
+    image: np.ndarray | None,
+) -> np.ndarray:
+    """The first of the candidates `order` (as a 1-array), unless its exact ink takes level lv past
+    `target`: then the one that takes it nearest (the first of equals).
+    """
+    c = canvases[lv]
+
+    def gains(idx: np.ndarray) -> np.ndarray:
+        strokes = [
+            Stroke.unchecked(cand.points[i], cand.widths[i], cand.opacity[i], color, stroke_order)
+            for i in idx
+        ]
+        patches = coverages(strokes, [c.size], grain, image)
+        return np.array([c.trial(p[0], color[: c.values.shape[-1]])[0] for p in patches])
+
+    first = gains(order[:1])
+    if c.darkness + first[0] <= target:
+        return order[:1]
+    every = np.concatenate([first, gains(order[1:])])
+    return order[[int(np.argmin(np.abs(c.darkness + every - target)))]]
+
+
 class _Canvases(list[Canvas]):
     """The levels' canvases, their luma in one flat array (so that one call looks at several levels)."""
 
@@ -510,11 +546,19 @@ def generate(
             cand = _fit(params, cand, blurred, active, target)
             score = _score(cand, canvases, blurred, active, target).reshape(groups, n)
             best = np.argmax(score, axis=1) + n * np.arange(groups)
+            coarsest = active[-1]
+            if groups == 1 and n > 1 and target - canvases[coarsest].darkness < _LAST * step[coarsest]:
+                # The last stroke of the coarsest level: where the best would overshoot its tone, of the
+                # best few the one whose exact ink comes nearest (a fill-in length is only an estimate).
+                few = np.argsort(-score[0], kind="stable")[:_LAST_CHOICE]
+                best = _nearest_tone(cand, few, canvases, coarsest, target, color, len(strokes), grain, image)
             ranked = best[np.argsort(-score.ravel()[best], kind="stable")]
             picks = _apart(cand.points[ranked], reach)
+            win = ranked[picks][: max_strokes - len(strokes)]
+            pts, widths, opacity = cand.points[win], cand.widths[win], cand.opacity[win]
             batch = [
-                Stroke(cand.points[i], cand.widths[i], cand.opacity[i], color, order=len(strokes) + q)
-                for q, i in enumerate(ranked[picks][: max_strokes - len(strokes)])
+                Stroke.unchecked(pts[q], widths[q], opacity[q], color, len(strokes) + q)
+                for q in range(len(win))
             ]
             patches = coverages(batch, [c.size for c in canvases[: active[-1] + 1]], grain, image)
             inked: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in range(n_lev)]

@@ -34,6 +34,25 @@ class Stroke:
         object.__setattr__(self, "color", color)
         validate(self)
 
+    @classmethod
+    def unchecked(
+        cls, points: np.ndarray, widths: np.ndarray, opacity: np.ndarray, color: np.ndarray, order: int
+    ) -> Stroke:
+        """A stroke from float64 arrays of the right shapes whose values are known to be valid (the
+        generator's own candidates), without the constructor's copies and checks: those cost more than
+        drawing a short stroke.
+        """
+        stroke = object.__new__(cls)
+        for name, value in (
+            ("points", points),
+            ("widths", widths),
+            ("opacity", opacity),
+            ("color", color),
+            ("order", order),
+        ):
+            object.__setattr__(stroke, name, value)
+        return stroke
+
     @property
     def length(self) -> float:
         return float(np.linalg.norm(np.diff(self.points, axis=0), axis=1).sum())
