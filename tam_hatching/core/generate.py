@@ -54,21 +54,23 @@ _FIT_SAMPLES = 33  # samples along a candidate where _fit looks for the ends of 
 _FIT_MIN = 0.15  # the shortest a candidate is cut to, as a fraction of its length
 _STEP = 3.0  # texels between scoring samples along a candidate
 _MIN_LENGTH_SCALE = 0.25  # the shortest fill-in stroke, as a fraction of the style's length
-# Several strokes per pass: groups of candidates scored together, the best of each taken where no winner
-# with a better score lies within _REACH texels of it at the coarsest level it goes into (about what a
-# stroke changes of the scores around it: its own texels and the bulk of the blurs). Strokes farther
-# apart do not change each other's scores, so each is the best of its group as if chosen alone. The
-# groups are as many as fit _FILL of the tile with such reaches, at most _MAX_GROUPS.
+# Several strokes per pass: groups of candidates (each around its own hole) scored together; of the best
+# _PER_GROUP of each group, best first, every one that lies _REACH texels or more from each better one taken
+# at the coarsest level it goes into (about what a stroke changes of the scores around it: its own texels
+# and the bulk of the blurs), up to _TAKE per group. Strokes farther apart do not change each other's
+# scores (and scores only fall as ink is added), so each is chosen as if alone. The groups are as many as
+# fit _FILL of the tile with such reaches, at most _MAX_GROUPS (see _groups).
 _REACH = 16.0
 _FILL = 0.5
 _MAX_GROUPS = 24
+_PER_GROUP = 3
+_TAKE = 2.0
 _STEP_MEAN = 0.2  # weight of the newest stroke in the running mean of the darkness strokes add
 # Within _LAST of its recent strokes' darkness of its tone, the coarsest level's next stroke is, where the
 # best would overshoot, the one of the best _LAST_CHOICE whose exact ink brings it nearest (more choice
 # spaces the last strokes less evenly).
 _LAST = 1.5
 _LAST_CHOICE = 8
-_SLACK = 2.0  # a pass takes at most 1 / _SLACK of the strokes any of its levels still needs
 
 Progress = Callable[[float], bool | None]
 
@@ -245,15 +247,15 @@ def _groups(
     p: StyleParams, canvases: _Canvases, active: Sequence[int], target: float, span: float, step: np.ndarray
 ) -> tuple[int, float]:
     """How many groups of candidates this pass, and the reach (tile units) that keeps their winners apart
-    (see _REACH), for strokes about `span` long (tile units). Every winner goes into every active level,
-    so there are no more groups than whole strokes any active level still needs, at `step` (per level,
-    the darkness its recent strokes added); within a stroke of its tone a level gets one at a time,
-    shortened to fit (_length_scale).
+    (see _REACH), for strokes about `span` long (tile units). Every stroke taken goes into every active
+    level, so the groups take in all (_TAKE each) no more strokes than any active level still needs, at
+    `step` (per level, the darkness its recent strokes added); within a few strokes of its tone a level
+    gets one at a time, shortened to fit (_length_scale).
     """
     reach = (_REACH + 2.0 * p.width) / float(canvases.size[active[-1]])
     area = 2.0 * reach * (span + 2.0 * reach)
     need = min(max(target - canvases[lv].darkness, 0.0) / max(step[lv], 1e-9) for lv in active)
-    k = min(_FILL / area, _MAX_GROUPS, np.floor(need / _SLACK))
+    k = min(_FILL / area, _MAX_GROUPS, np.floor(need / _TAKE))
     return max(int(k), 1), reach
 
 
@@ -545,16 +547,20 @@ def generate(
             cand = propose(params, rng, n * groups, target, centres, scale, groups=groups)
             cand = _fit(params, cand, blurred, active, target)
             score = _score(cand, canvases, blurred, active, target).reshape(groups, n)
-            best = np.argmax(score, axis=1) + n * np.arange(groups)
             coarsest = active[-1]
             if groups == 1 and n > 1 and target - canvases[coarsest].darkness < _LAST * step[coarsest]:
                 # The last stroke of the coarsest level: where the best would overshoot its tone, of the
                 # best few the one whose exact ink comes nearest (a fill-in length is only an estimate).
                 few = np.argsort(-score[0], kind="stable")[:_LAST_CHOICE]
-                best = _nearest_tone(cand, few, canvases, coarsest, target, color, len(strokes), grain, image)
-            ranked = best[np.argsort(-score.ravel()[best], kind="stable")]
-            picks = _apart(cand.points[ranked], reach)
-            win = ranked[picks][: max_strokes - len(strokes)]
+                win = _nearest_tone(cand, few, canvases, coarsest, target, color, len(strokes), grain, image)
+            else:
+                # The best few of each group, best first; of those, the ones apart from every better one.
+                top = (
+                    np.argsort(-score, axis=1, kind="stable")[:, :_PER_GROUP] + n * np.arange(groups)[:, None]
+                )
+                ranked = top.ravel()[np.argsort(-score.ravel()[top.ravel()], kind="stable")]
+                win = ranked[_apart(cand.points[ranked], reach)[: int(np.ceil(_TAKE * groups))]]
+            win = win[: max_strokes - len(strokes)]
             pts, widths, opacity = cand.points[win], cand.widths[win], cand.opacity[win]
             batch = [
                 Stroke.unchecked(pts[q], widths[q], opacity[q], color, len(strokes) + q)
