@@ -6,8 +6,8 @@ around it (its darkness blurred over a few texels), so strokes go into the gaps 
 it goes into the coarsest such level and every finer one, so image (level, tone) holds all strokes of
 (level, lighter tones) and of (coarser levels, same tone). Strokes are only ever added: nesting holds by
 construction. Each pass scores several groups of candidates at once (each around its own hole) and takes
-the winners that lie too far apart to change each other's scores, so a pass adds up to a few dozen strokes
-where the finest levels alone are short of the tone.
+the best of them that lie too far apart to change each other's scores much, so a pass adds up to a few
+dozen strokes where the finest levels alone are short of the tone.
 """
 
 from __future__ import annotations
@@ -57,9 +57,10 @@ _MIN_LENGTH_SCALE = 0.25  # the shortest fill-in stroke, as a fraction of the st
 # Several strokes per pass: groups of candidates (each around its own hole) scored together; of the best
 # _PER_GROUP of each group, best first, every one that lies _REACH texels or more from each better one taken
 # at the coarsest level it goes into (about what a stroke changes of the scores around it: its own texels
-# and the bulk of the blurs), up to _TAKE per group. Strokes farther apart do not change each other's
-# scores (and scores only fall as ink is added), so each is chosen as if alone. The groups are as many as
-# fit _FILL of the tile with such reaches, at most _MAX_GROUPS (see _groups).
+# and the bulk of the blurs), up to _TAKE per group. Strokes farther apart barely change each other's
+# scores (only the tail of the widest blur reaches), and scores only fall as ink is added, so each is
+# chosen nearly as if alone. The groups are as many as fit _FILL of the tile with such reaches, at most
+# _MAX_GROUPS (see _groups).
 _REACH = 16.0
 _FILL = 0.5
 _MAX_GROUPS = 24

@@ -57,8 +57,8 @@ def test_best_of_n_spaces_strokes_more_evenly_than_one_candidate():
         b = measure.spacing_unevenness(best, sigma=sigma)
         o = measure.spacing_unevenness(one, sigma=sigma)
         assert b < 0.6 * o, (sigma, b, o)
-    # The level itself (0.038 here; 0.063 before candidates were cut to their gaps and the largest hole
-    # was always tried, 0.069 with one candidate).
+    # The level itself (0.037 here, as with one stroke per pass; 0.063 before candidates were cut to their
+    # gaps and the largest hole was always tried, 0.067 with one candidate).
     assert measure.spacing_unevenness(best) < 0.045
 
 
