@@ -241,12 +241,13 @@ SHADOWS = (
     COMMON
     + r"""
 kind = sys.argv[2]
-setup_render(res=128, tones=31, levels=3, tone_from="SCENE")
+setup_render(res=192, tones=31, levels=3, tone_from="SCENE")
 add_camera(location=(0, -7, 7), rotation=(math.radians(45), 0, 0))
 add_plane(size=10)
 add_cube(1.0, (0.6, 0, 0.5))
-for ob in scene.objects:  # fine strokes (1.2 tiles a metre): the masks compare tone, not strokes
+for ob in scene.objects:  # fine strokes (1.2 tiles a metre, two levels finer): the masks compare tone
     ob.tam_hatching.stroke_scale = 12.0
+    ob.tam_hatching.lod_bias = -2.0
 data = bpy.data.lights.new("lamp", type=kind)
 data.energy = 300.0
 data.shadow_soft_size = 0.0
@@ -286,5 +287,7 @@ def test_point_and_spot_shadows_against_eevee(kind, tmp_path, blender_user_dirs)
         np.count_nonzero(engine),
         f"IoU {iou:.3f}",
     )
-    assert np.count_nonzero(eevee) > 150
-    assert iou > 0.7
+    assert np.count_nonzero(eevee) > 400
+    # 0.81-0.87 at 192 px with two TAM generators' strokes (at 128 px it was 0.69-0.74, held to 0.7: the
+    # border pixels, where hatching and a shadow edge cannot agree, were too large a share).
+    assert iou > 0.75
