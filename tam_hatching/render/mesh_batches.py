@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from . import uv_islands
+from .shaders import normal_matrix
 
 # Object types Blender can turn into a mesh (to_mesh): drawn as surfaces.
 MESHABLE = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
@@ -51,7 +52,7 @@ class EdgeData:
         pick = np.zeros(len(self.edges), bool)
         boundary = self.faces[:, 1] < 0
         if silhouettes and len(self.face_normals):
-            nm = np.linalg.inv(m[:3, :3]).T if abs(np.linalg.det(m[:3, :3])) > 1e-20 else np.identity(3)
+            nm = normal_matrix(m[:3, :3])
             n = self.face_normals @ nm.T
             c = self.face_centers @ m[:3, :3].T + m[:3, 3]
             v = (eye[None, :] - c) if perspective else np.broadcast_to(-view_dir, c.shape)

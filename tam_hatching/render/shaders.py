@@ -136,6 +136,16 @@ def pack_scene_data(
 OBJECT_DATA_FLOATS = 16 + 16 + 4 * 13 + 12 * MAX_SLOTS + 4
 
 
+def normal_matrix(m3: Any) -> np.ndarray:
+    """Inverse transpose of a 3x3 matrix (identity where it is singular), from its cofactors: inside a
+    render numpy's LAPACK calls took about 1 ms each (its threads wait on llvmpipe's), these microseconds.
+    """
+    r = np.asarray(m3, dtype=np.float64)
+    cof = np.array([np.cross(r[1], r[2]), np.cross(r[2], r[0]), np.cross(r[0], r[1])])
+    det = float(np.dot(r[0], cof[0]))
+    return cof / det if abs(det) > 1e-20 else np.identity(3)
+
+
 def _per_slot(values: Any) -> np.ndarray:
     """(MAX_SLOTS, 4): rgb per material slot (later slots repeat slot 0), zeros by default."""
     out = np.zeros((MAX_SLOTS, 4), np.float32)
@@ -174,7 +184,8 @@ def pack_object_data(
     ``tile_vary``: (patches on, tile offset u, v, patch seed), see ``pipeline.tile_vary``.
     """
     m = np.asarray([list(r) for r in model], dtype=np.float64)
-    normal = np.linalg.inv(m).T if abs(np.linalg.det(m[:3, :3])) > 1e-20 else np.identity(4)
+    normal = np.identity(4)
+    normal[:3, :3] = normal_matrix(m[:3, :3])
     size_f = [float(x) for x in sizes] + [1.0] * (8 - len(sizes))
     lods = [float(np.log2(sizes[0] / x)) for x in sizes]
     lods += [lods[-1] + 1.0 + i for i in range(8 - len(lods))]
