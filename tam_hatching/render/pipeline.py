@@ -33,8 +33,9 @@ from __future__ import annotations
 import json
 import math
 import zlib
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from functools import cache as cache_call
 from functools import lru_cache
 from typing import Any
 
@@ -109,13 +110,16 @@ def scene_default_tam(scene: Any) -> Tam:
     return default_tam(*_default_settings(scene))
 
 
-def resolve_tam(obj: Any, scene: Any) -> Tam:
+def resolve_tam(obj: Any, scene: Any, default: Callable[[], Tam] | None = None) -> Tam:
+    """The TAM an object is drawn with: its own, else the scene's default (``default()``, which a caller
+    drawing many objects makes once for all of them).
+    """
     tam = get_tam_for_object(obj)
     if tam is None and getattr(obj, "original", None) is not None and obj.original is not obj:
         tam = get_tam_for_object(obj.original)
     if tam is not None:
         return tam
-    return scene_default_tam(scene)
+    return default() if default is not None else scene_default_tam(scene)
 
 
 def store_default_tams(engine_id: str) -> list[Any]:
@@ -289,15 +293,9 @@ class ObjectShading:
 
     slot_albedo: np.ndarray  # (k, 4): rgb, w = times the texture
     slot_add: np.ndarray  # (k, 3)
-    image: Any = None
     slot_emission: np.ndarray | None = None  # (k, 3) scene-linear, None: none
-    checker: float = 0.0  # a checker's scale instead of an image (0: none)
-    coords: scene_shading.Coords = scene_shading.UV
+    texture: scene_shading.Texture = scene_shading.NO_TEXTURE
     notes: list[str] | None = None
-
-    @property
-    def textured(self) -> bool:
-        return self.image is not None or self.checker != 0.0
 
 
 def object_shading(obj: Any, s: Any) -> ObjectShading:
@@ -319,11 +317,11 @@ def object_shading(obj: Any, s: Any) -> ObjectShading:
         if a.note:
             out.notes.append(a.note)
         albedo[i, :3], add[i], emission[i] = a.color, a.add, a.emission
-        if not a.textured or (override and a.image is not None):
+        if not a.texture or (override and a.texture.image is not None):
             continue
-        if not out.textured:
-            out.image, out.checker, out.coords = a.image, a.checker, a.coords
-        if (a.image, a.checker, a.coords) == (out.image, out.checker, out.coords):
+        if not out.texture:
+            out.texture = a.texture
+        if a.texture == out.texture:
             albedo[i, 3] = 1.0
         else:
             # One texture per object: the others' slots take their tint alone.
@@ -333,9 +331,9 @@ def object_shading(obj: Any, s: Any) -> ObjectShading:
 
 def muv_map(s: Any, shading: ObjectShading | None) -> str:
     """The UV map of the ``muv`` attribute: the modulation image's, else the base-colour texture's."""
-    if s.modulation_image is not None or shading is None or not shading.textured:
+    if s.modulation_image is not None or shading is None or not shading.texture:
         return s.modulation_uv_map
-    return shading.coords.uv_map
+    return shading.texture.coords.uv_map
 
 
 def albedo_coords(
@@ -364,9 +362,10 @@ def make_item(
     scene: Any,
     shading: ObjectShading | None = None,
     slots: tuple[surfaces.SlotSurface, ...] = (surfaces.OPAQUE,),
+    default_tam: Callable[[], Tam] | None = None,
 ) -> DrawItem:
     s = _settings(obj)
-    tam = resolve_tam(obj, scene)
+    tam = resolve_tam(obj, scene, default_tam)
     scheme, layout = _scheme_for(tam, s.scheme, s.volume_layout)
     c, n = math.cos(s.stroke_rotation), math.sin(s.stroke_rotation)
     k = s.stroke_scale
@@ -434,6 +433,7 @@ def collect_items(
     scene = depsgraph.scene_eval
     with_edges = bool(scene.tam_hatching.use_lines)
     materials = surfaces.SurfaceCache()
+    scene_default = cache_call(lambda: scene_default_tam(scene))  # looked up once a frame, when needed
     items = []
     for inst in depsgraph.object_instances:
         obj = inst.object
@@ -452,7 +452,7 @@ def collect_items(
         arrays = cached_arrays(cache, key, obj, s, with_edges, muv, tuv)
         if arrays is None or arrays.empty:
             continue
-        items.append(make_item(obj, inst.matrix_world, arrays, key, scene, shading, slots))
+        items.append(make_item(obj, inst.matrix_world, arrays, key, scene, shading, slots, scene_default))
     return items
 
 
@@ -860,17 +860,18 @@ class Drawer:
         # the demo's frame, measured with the caches cleared).
         opaque = all(sf.alpha.cuts_nothing for sf in it.slot_surfaces if sf.draw)
         shading = it.shading
-        albedo_kind = "checker" if shading is not None and shading.checker != 0.0 else ""
+        texture = shading.texture if shading is not None else scene_shading.NO_TEXTURE
+        albedo_kind = "checker" if texture.checker != 0.0 else ""
         mod = white
         modulation = None
         if it.modulation_strength > 0.0:
             modulation = modulation_texture(it.modulation_image)
             mod = modulation.texture if modulation is not None else white
-        elif shading is not None and shading.image is not None:
-            albedo = _image_texture(shading.image)  # unloadable: its slots keep their tint
+        elif texture.image is not None:
+            albedo = _image_texture(texture.image)  # unloadable: its slots keep their tint
             if albedo is not None:
                 mod, albedo_kind = albedo, "image"
-        coords = albedo_coords(shading.coords, it.arrays) if shading is not None and albedo_kind else None
+        coords = albedo_coords(texture.coords, it.arrays) if albedo_kind else None
         options = (
             1.0 if it.per_pixel else 0.0,
             0.0 if it.arrays.has_uv else 1.0,
@@ -894,7 +895,7 @@ class Drawer:
             slot_emission=shading.slot_emission if shading is not None else None,
             albedo=albedo_kind,
             albedo_coords=coords,
-            checker_scale=shading.checker if shading is not None and albedo_kind else 0.0,
+            checker_scale=texture.checker if albedo_kind else 0.0,
             tile_vary=it.tile_vary,
         )
         obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))

@@ -44,23 +44,34 @@ UV = Coords("UV")
 GENERATED = Coords("Generated")
 
 
+@dataclass(frozen=True)
+class Texture:
+    """The base-colour texture looked up per pixel: an image, or a Checker Texture of scale ``checker``
+    (its 1 and 0), at ``coords``; neither: none.
+    """
+
+    image: Any = None
+    checker: float = 0.0  # a Checker Texture's scale (0: no checker)
+    coords: Coords = UV
+
+    def __bool__(self) -> bool:
+        return self.image is not None or self.checker != 0.0
+
+
+NO_TEXTURE = Texture()
+
+
 @dataclass
 class Albedo:
-    """albedo = color * texture + add: the texture is an image's colour, or a checker's 1 and 0 (with
-    color = color1 - color2 and add = color2); without one, texture = 1.
+    """albedo = color * texture + add: the texture's value is an image's colour, or a checker's 1 and 0
+    (with color = color1 - color2 and add = color2); without one, 1.
     """
 
     color: tuple[float, float, float] = DEFAULT_ALBEDO
     add: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    image: Any = None
-    checker: float = 0.0  # a Checker Texture's scale (0: no checker)
-    coords: Coords = UV
+    texture: Texture = NO_TEXTURE
     emission: tuple[float, float, float] = (0.0, 0.0, 0.0)  # light the surface gives off (scene-linear)
     note: str = ""
-
-    @property
-    def textured(self) -> bool:
-        return self.image is not None or self.checker != 0.0
 
     def tinted(self, k: np.ndarray, add: np.ndarray) -> Albedo:
         """The same texture, ``self * k + add``."""
@@ -162,7 +173,7 @@ def _image_source(node: Any) -> Albedo | None:
         return None
     vec = _input(node, "Vector")
     coords = _coords(node) if vec is not None and vec.is_linked else UV  # unlinked: UV
-    return None if coords is None else Albedo((1.0, 1.0, 1.0), image=img, coords=coords)
+    return None if coords is None else Albedo((1.0, 1.0, 1.0), texture=Texture(img, coords=coords))
 
 
 def _checker_source(node: Any, out: Any) -> Albedo | None:
@@ -178,7 +189,7 @@ def _checker_source(node: Any, out: Any) -> Albedo | None:
         a, b = np.ones(3), np.zeros(3)
     else:
         a, b = np.asarray(_rgb(c1.default_value)), np.asarray(_rgb(c2.default_value))
-    return Albedo(_vec3(a - b), _vec3(b), checker=k, coords=coords)
+    return Albedo(_vec3(a - b), _vec3(b), texture=Texture(checker=k, coords=coords))
 
 
 def _mix_parts(node: Any) -> tuple[float, Any, Any, str] | None:
@@ -218,9 +229,9 @@ def _color_source(socket: Any, depth: int = 0) -> Albedo | None:
         return None
     f, a_in, b_in, blend = parts
     a, b = _color_source(a_in, depth + 1), _color_source(b_in, depth + 1)
-    if a is None or b is None or (a.textured and b.textured):
+    if a is None or b is None or (a.texture and b.texture):
         return None
-    tex, const = (a, b) if not b.textured else (b, a)
+    tex, const = (a, b) if not b.texture else (b, a)
     k = np.asarray(const.color)
     if blend == "MULTIPLY":
         # lerp(A, A * B, f): the textured side times (1 - f + f * constant).
@@ -268,9 +279,10 @@ def material_albedo(mat: Any) -> Albedo:
     if result is None:
         fallback.note = f"material '{mat.name}': node tree not read, its viewport display colour is used"
         return fallback
-    if result.image is not None and not image_usable(result.image):
+    image = result.texture.image
+    if image is not None and not image_usable(image):
         fallback.note = (
-            f"material '{mat.name}': image '{result.image.name}' has no pixels (missing file?), "
+            f"material '{mat.name}': image '{image.name}' has no pixels (missing file?), "
             "its viewport display colour is used"
         )
         return fallback
