@@ -98,7 +98,7 @@ class Cancelled(Exception):  # noqa: N818 (the user stopped the work: a signal, 
 class _Blurred:
     """Every level's darkness blurred at the scales of _SIGMAS (the sum of the blurred images), on a wrapped
     grid of _CELL-texel cells, kept up to date stroke by stroke (each stroke's darkness is splatted with
-    the kernel). The levels' grids lie in one flat array, so that one call samples several levels.
+    the kernel).
     """
 
     def __init__(self, sizes: Sequence[int]) -> None:
@@ -106,9 +106,7 @@ class _Blurred:
         self.cell = np.minimum(_CELL, self.size)
         self.n = self.size // self.cell
         cells = self.n * self.n
-        self.base = np.cumsum(cells) - cells
-        self.flat = np.zeros(int(cells.sum()))
-        self.grids = [self.flat[b : b + c] for b, c in zip(self.base, cells, strict=True)]
+        self.grids = [np.zeros(int(c)) for c in cells]
         self.kernels = [self._kernel(int(c)) for c in self.cell]
         # Sizes are powers of two (check_sizes), so are the grids: wrapping is a bit mask.
         self.mask = self.n - 1
@@ -592,7 +590,7 @@ def generate(
                         else:
                             stalled[lv] = done[lv] = True
             if batch and params.shape != "dot":
-                taken = np.mean([np.linalg.norm(np.diff(b.points, axis=0), axis=1).sum() for b in batch])
+                taken = np.mean([b.length for b in batch])
                 span += _STEP_MEAN * (float(taken) - span)
             for lv, parts in enumerate(inked):
                 if parts:

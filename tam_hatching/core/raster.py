@@ -270,7 +270,7 @@ def coverages(
         sa = sb = first
         inst = np.arange(n_inst)
     else:
-        sa = np.concatenate([f + np.arange(c - 1) for f, c in zip(first, counts, strict=True)])
+        sa = np.delete(np.arange(int(counts.sum())), first + counts - 1)  # every point but each last
         sb = sa + 1
         inst = np.repeat(np.arange(n_inst), counts - 1)
     seg, px, py = _pairs(xy, hw, sa, sb)
