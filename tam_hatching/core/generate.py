@@ -7,7 +7,9 @@ it goes into the coarsest such level and every finer one, so image (level, tone)
 (level, lighter tones) and of (coarser levels, same tone). Strokes are only ever added: nesting holds by
 construction. Each pass scores several groups of candidates at once (each around its own hole) and takes
 the best of them that lie too far apart to change each other's scores much, so a pass adds up to a few
-dozen strokes where the finest levels alone are short of the tone.
+dozen strokes where the finest levels alone are short of the tone. A stroke too long for what a level
+still needs goes in as a prefix of its path and grows in the following columns (see _GROW_OVER): each
+prefix is a stroke of its own, inside the longer ones.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from __future__ import annotations
 import hashlib
 from collections import deque
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -22,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from .palette import palette_color, parse_palette
-from .raster import Canvas, Patch, coverages, stroke_image
+from .raster import Canvas, Patch, coverages, drawn_on, stroke_image
 from .strokes import Stroke, StrokeArrays
 from .styles import Candidates, StyleParams, propose, stroke_grain, style_params, width_profile
 from .tam import Tam, check_sizes, check_tones
@@ -72,6 +75,16 @@ _STEP_MEAN = 0.2  # weight of the newest stroke in the running mean of the darkn
 # spaces the last strokes less evenly).
 _LAST = 1.5
 _LAST_CHOICE = 8
+# Growing strokes (lines and arcs without a stroke image): where a whole stroke would take the coarsest level
+# it goes into past its tone, a prefix of it goes in (its path up to the fraction that meets the tone, its
+# far end tapered), and the following columns draw it on, longer, until it is whole. So strokes keep the
+# style's length at the coarse levels, where one stroke is a large step in tone, and tone still comes in
+# steps as fine as the columns'; the paper's volume mipmap instead halves the coarse levels' tones.
+# A stroke more than _GROW_OVER of the level's need is grown; less than _GROW_MIN of it is not begun.
+_GROW_OVER = 1.05
+_GROW_MIN = 0.04
+_GROW_STEPS = 3  # rasterizations to find the prefix that meets a level's need (see _part_meeting)
+_GROW_SLACK = 0.25  # how far past its tone a finer level may go, in the column's tone steps (see _begin)
 
 Progress = Callable[[float], bool | None]
 
@@ -352,6 +365,186 @@ def _unit(m: int) -> np.ndarray:
 _width_profile = cache(width_profile)
 
 
+@dataclass(eq=False)
+class _Growing:
+    """A stroke drawn on across columns: its whole path, the fraction of it drawn so far, the coarsest level
+    it is in, its ink colour and the darkness its prefixes have added there.
+    """
+
+    points: np.ndarray
+    widths: np.ndarray
+    opacity: np.ndarray
+    color: np.ndarray
+    level: int
+    frac: float
+    gain: float = 0.0
+    whole: list[Patch] | None = None  # the whole stroke's coverage at each level down to `level`
+    drawn: list[Patch] | None = None  # the coverage of the prefix drawn so far, likewise
+    entry: int = -1  # that prefix's index in the stroke list
+    # What the blurred grids hold of the part still to draw (so candidates leave it room), per level.
+    reserved: list[tuple[np.ndarray, np.ndarray]] | None = None
+
+    def reserve(self, blurred: _Blurred, drawn: list[Patch] | None) -> None:
+        """The blurred grids told of the part still to draw after `drawn` (None: nothing is left)."""
+        for lv, (index, dark) in enumerate(self.reserved or []):
+            blurred.add(lv, index, -dark)
+        self.reserved = None
+        if drawn is None or self.whole is None:
+            return
+        self.reserved = []
+        for lv in range(self.level + 1):
+            whole, part = self.whole[lv], drawn[lv]
+            rest = np.zeros(whole.size * whole.size, np.float32)
+            rest[whole.index] = whole.alpha
+            rest[part.index] -= part.alpha
+            dark = np.maximum(rest[whole.index], 0.0).astype(np.float64)
+            self.reserved.append((whole.index, dark))
+            blurred.add(lv, whole.index, dark)
+
+
+def _prefix(
+    p: StyleParams, points: np.ndarray, widths: np.ndarray, opacity: np.ndarray, frac: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The stroke's path up to `frac` of it (as many points), with its own widths there and its far end
+    tapered as the style tapers ends; the whole stroke for frac >= 1. Every prefix lies inside the longer
+    ones, so a stroke drawn on keeps its earlier images' ink.
+    """
+    if frac >= 1.0:
+        return points, widths, opacity
+    m = len(points)
+    t = frac * _unit(m)
+    s = t * (m - 1)
+    i = np.minimum(s.astype(int), m - 2)
+    g = s - i
+    pts = points[i] + g[:, None] * (points[i + 1] - points[i])
+    w = widths[i] + g * (widths[i + 1] - widths[i])
+    op = opacity[i] + g * (opacity[i + 1] - opacity[i])
+    if p.taper_length > 0:
+        e = np.clip((frac - t) / p.taper_length, 0.0, 1.0)
+        w = w * (p.taper + (1.0 - p.taper) * e * (2.0 - e))
+    return pts, w, op
+
+
+def _begin(
+    p: StyleParams,
+    stroke: Stroke,
+    patches: list[Patch],
+    canvases: _Canvases,
+    lv: int,
+    target: float,
+    slack: float,
+    grain: float,
+) -> tuple[Stroke | None, list[Patch], _Growing | None]:
+    """The stroke as it goes in: whole, or, where it would take level lv well past the target, the prefix
+    that meets it, with the whole stroke to draw on in later columns. The finer levels take the prefix
+    too: where one of them has less room left (`slack` past the target) than lv needs, the prefix that
+    misses both by as much. None where no prefix worth drawing is left: lv is done for this column.
+    """
+    c = canvases[lv]
+    ink = stroke.color[: c.values.shape[-1]]
+    gain = c.trial(patches[lv], ink)[0]
+    need = target - c.darkness
+    if need < _GROW_MIN * gain:
+        return stroke, patches, None  # _commit leaves it out: the level is near enough its tone
+    frac = 1.0 if gain <= _GROW_OVER * need else need / gain
+    for k in range(lv):
+        finer = canvases[k].trial(patches[k], ink)[0]
+        room = target + slack - canvases[k].darkness
+        if finer > room:
+            frac = min(frac, max((need + room) / (gain + finer), 0.0))
+    if frac >= 1.0:
+        return stroke, patches, None
+    if frac < _GROW_MIN:
+        return None, patches, None
+    g = _Growing(stroke.points, stroke.widths, stroke.opacity, stroke.color, lv, 0.0)
+    part, patches, _, g.frac = _part_meeting(p, g, canvases, frac * gain, frac, grain, stroke.order)
+    return part, patches, g
+
+
+def _part_meeting(
+    p: StyleParams,
+    g: _Growing,
+    canvases: _Canvases,
+    need: float,
+    frac: float,
+    grain: float,
+    order: int,
+) -> tuple[Stroke, list[Patch], list[Patch], float]:
+    """The prefix of growing stroke g that adds about `need` darkness at its level, from a first guess of
+    its fraction (secant steps on the exact gain: ends taper, and a stroke's path crosses ink and paper
+    unevenly): the prefix, its coverage per level, what composites it over the part already drawn
+    (raster.drawn_on), and its fraction.
+    """
+    c = canvases[g.level]
+    sizes = [int(s) for s in canvases.size[: g.level + 1]]
+    for attempt in range(_GROW_STEPS):
+        pts, w, op = _prefix(p, g.points, g.widths, g.opacity, frac)
+        part = Stroke.unchecked(pts, w, op, g.color, order)
+        cover = coverages([part], sizes, grain)[0]
+        ink = (
+            cover
+            if g.drawn is None
+            else [drawn_on(a, b, c.mode) for a, b in zip(cover, g.drawn[: len(cover)], strict=True)]
+        )
+        gain = c.trial(ink[g.level], g.color[: c.values.shape[-1]])[0]
+        if attempt == _GROW_STEPS - 1 or gain <= 0 or abs(gain - need) <= 0.1 * need:
+            break
+        nxt = float(min(1.0, g.frac + (frac - g.frac) * need / gain))
+        if nxt == frac:
+            break
+        frac = nxt
+    return part, cover, ink, frac
+
+
+def _draw_on(
+    p: StyleParams,
+    growing: list[_Growing],
+    canvases: _Canvases,
+    done: np.ndarray,
+    stalled: np.ndarray,
+    target: float,
+    recent: list[deque],
+    step: np.ndarray,
+    blurred: _Blurred,
+    grain: float,
+    order: int,
+) -> list[tuple[Stroke, int, int]]:
+    """The growing strokes drawn on at the start of a column, each at the coarsest level it is in by as
+    much as that level needs (the rest of it at most); the strokes that are whole leave `growing`.
+    Returns the new prefixes, each with that level and the index of the prefix it continues (new ones
+    are numbered from `order`).
+    """
+    out: list[tuple[Stroke, int, int]] = []
+    inked: list[list[tuple[np.ndarray, np.ndarray]]] = [[] for _ in canvases]
+    for g in list(growing):
+        lv, c = g.level, canvases[g.level]
+        if stalled[lv]:
+            g.reserve(blurred, None)
+            growing.remove(g)
+            continue
+        need = target - c.darkness
+        if need <= 0 or done[lv]:
+            continue
+        guess = min(1.0, g.frac + need * g.frac / max(g.gain, 1e-12))
+        part, cover, ink, frac = _part_meeting(p, g, canvases, need, guess, grain, order + len(out))
+        before = c.darkness
+        if _commit(ink, g.color, canvases, [lv], done, target, recent, inked, step) is None:
+            done[lv] = False  # not this column: the level is near enough its tone
+            continue
+        g.gain += c.darkness - before
+        g.frac = frac
+        out.append((part, lv, g.entry))
+        g.drawn, g.entry = cover, order + len(out) - 1
+        g.reserve(blurred, cover if frac < 1.0 else None)
+        if frac >= 1.0:
+            growing.remove(g)
+    for lv, parts in enumerate(inked):
+        if parts:
+            index, dark = (np.concatenate(a) for a in zip(*parts, strict=True))
+            blurred.add(lv, index, dark)
+    return out
+
+
 def _fit(
     p: StyleParams, cand: Candidates, blurred: _Blurred, active: Sequence[int], target: float
 ) -> Candidates:
@@ -485,6 +678,9 @@ def _nearest_tone(
 class _Canvases(list[Canvas]):
     """The levels' canvases, their luma in one flat array (so that one call looks at several levels)."""
 
+    def darkness_sums(self) -> list[float]:
+        return [c.darkness for c in self]
+
     def __init__(self, sizes: Sequence[int], channels: int, mode: str) -> None:
         self.size = np.asarray(sizes, np.int64)
         self.base = np.cumsum(self.size**2) - self.size**2
@@ -521,6 +717,7 @@ def generate(
     images = [np.empty((n_tones, s, s) + ((3,) if pal is not None else ()), np.uint8) for s in size_t]
     rng = np.random.default_rng(seed)
     strokes: list[Stroke] = []
+    extends: list[int] = []  # per stroke, the prefix it draws on (-1: none)
     levels: list[int] = []
     columns: list[int] = []
     stalled = np.zeros(n_lev, bool)
@@ -529,25 +726,38 @@ def generate(
     length = 0.0 if params.shape == "dot" else 0.5 * (params.length[0] + params.length[1])
     step = np.array([max(length * s, 1.0) * params.width / s**2 for s in size_t])
     span = length  # running mean length of the strokes taken (they are cut to their gaps)
+    grow = params.shape != "dot" and image is None  # a stroke image is stretched over the whole stroke
+    growing: list[_Growing] = []
 
     for j, target in enumerate(tone_arr):
         color = np.zeros(3) if pal is None else palette_color(pal, target)
         done = stalled.copy()
         recent: list[deque[float]] = [deque(maxlen=_STALL_WINDOW) for _ in range(n_lev)]
         grain = stroke_grain(params, target)
+        slack = _GROW_SLACK * (target - (tone_arr[j - 1] if j else 0.0))
+        if growing:
+            for stroke, lv, prior in _draw_on(
+                params, growing, canvases, done, stalled, target, recent, step, blurred, grain, len(strokes)
+            ):
+                strokes.append(stroke)
+                extends.append(prior)
+                levels.append(lv)
+                columns.append(j)
         while len(strokes) < max_strokes:
             active = [lv for lv in range(n_lev) if not done[lv] and canvases[lv].darkness < target]
             if not active:
                 break
             n = int(candidates)
-            scale = _length_scale(params, canvases, active, target) * shrink[active[-1]]
+            fill = 1.0 if grow else _length_scale(params, canvases, active, target)
+            scale = fill * shrink[active[-1]]
             groups, reach = _groups(params, canvases, active, target, min(span, scale * length), step)
             centres = _centres(rng, n, groups, blurred, active, reach)
             cand = propose(params, rng, n * groups, target, centres, scale, groups=groups)
             cand = _fit(params, cand, blurred, active, target)
             score = _score(cand, canvases, blurred, active, target).reshape(groups, n)
             coarsest = active[-1]
-            if groups == 1 and n > 1 and target - canvases[coarsest].darkness < _LAST * step[coarsest]:
+            last = target - canvases[coarsest].darkness < _LAST * step[coarsest]
+            if not grow and groups == 1 and n > 1 and last:
                 # The last stroke of the coarsest level: where the best would overshoot its tone, of the
                 # best few the one whose exact ink comes nearest (a fill-in length is only an estimate).
                 few = np.argsort(-score[0], kind="stable")[:_LAST_CHOICE]
@@ -571,14 +781,30 @@ def generate(
                 # The winners go in one by one, each to the levels still short of the tone after the
                 # ones before it.
                 now = [lv for lv in active if not done[lv] and canvases[lv].darkness < target]
-                start = (
-                    None
-                    if not now
-                    else _commit(patch, color, canvases, now, done, target, recent, inked, step)
-                )
-                if start is None:
+                if not now:
                     break  # every level of the pass is done
+                growth = None
+                if grow:
+                    whole = patch
+                    part, patch, growth = _begin(
+                        params, stroke, patch, canvases, max(now), target, slack, grain
+                    )
+                    if part is None:
+                        done[max(now)] = True
+                        continue
+                    stroke = part
+                before = canvases.darkness_sums()
+                start = _commit(patch, color, canvases, now, done, target, recent, inked, step)
+                if start is None:
+                    break
+                if growth is not None:
+                    growth.level = start
+                    growth.gain = canvases[start].darkness - before[start]
+                    growth.whole, growth.drawn, growth.entry = whole, patch, len(strokes)
+                    growth.reserve(blurred, patch)
+                    growing.append(growth)
                 strokes.append(stroke)
+                extends.append(-1)
                 levels.append(start)
                 columns.append(j)
                 for lv in now:
@@ -611,7 +837,7 @@ def generate(
         params={**params.to_json(), "candidates": int(candidates)},
         seed=int(seed),
         palette=None if pal is None else pal.tolist(),
-        strokes=StrokeArrays.from_strokes(strokes),
+        strokes=StrokeArrays.from_strokes(strokes, extends if grow else None),
         stroke_columns=_first_columns(levels, columns, n_lev, n_tones),
     )
 

@@ -318,6 +318,21 @@ def composite(values: np.ndarray, alpha: np.ndarray, ink: np.ndarray, mode: str)
     raise ValueError(f"unknown compositing mode {mode!r} (choose from {', '.join(MODES)})")
 
 
+def drawn_on(longer: Patch, shorter: Patch, mode: str) -> Patch:
+    """The coverage that draws a stroke on from `shorter` (its earlier prefix, already composited) to
+    `longer`: composited after the shorter one, it leaves what the longer alone would, so the strokes'
+    edges are not inked twice (exactly for black ink; for ink colours approximately; chalk does not
+    darken overlaps, so there it is the longer coverage itself).
+    """
+    if mode == "chalk":
+        return longer
+    old = np.zeros(longer.size * longer.size, np.float32)
+    old[shorter.index] = shorter.alpha
+    before = old[longer.index]
+    alpha = np.where(before < 1.0, (longer.alpha - before) / np.maximum(1.0 - before, 1e-12), 0.0)
+    return Patch(longer.index, np.clip(alpha, 0.0, 1.0).astype(np.float32), longer.size)
+
+
 def luma(values: np.ndarray) -> np.ndarray:
     """Lightness of (..., C) values: the value itself for grey, Rec. 709 weights for RGB."""
     if values.shape[-1] == 1:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .raster import Canvas, coverage, stroke_image
+from .raster import Canvas, Patch, coverage, drawn_on, stroke_image
 from .styles import StyleParams, stroke_grain
 from .tam import Tam
 
@@ -20,6 +20,7 @@ def rebuild_images(tam: Tam) -> list[np.ndarray]:
     params = StyleParams.from_json(tam.params) if tam.params else StyleParams()
     strokes = tam.strokes.to_strokes()
     first = np.asarray(tam.stroke_columns)
+    extends = tam.strokes.extends
     channels = 3 if tam.is_color else 1
     image = stroke_image(params.image) if params.image else None
     out = []
@@ -28,11 +29,18 @@ def rebuild_images(tam: Tam) -> list[np.ndarray]:
         stack = np.empty_like(tam.images[lv])
         order = np.argsort(first[:, lv], kind="stable")
         k = 0
+
+        def cover(i: int, size: int = size) -> Patch:
+            grain = stroke_grain(params, float(tam.tones[first[i, 0]])) if params.grain else 0.0
+            return coverage(strokes[i], size, grain, image)
+
         for j in range(len(tam.tones)):
             while k < len(order) and first[order[k], lv] <= j:
-                s = strokes[order[k]]
-                grain = stroke_grain(params, float(tam.tones[first[order[k], 0]])) if params.grain else 0.0
-                patch = coverage(s, size, grain, image)
+                i = int(order[k])
+                s = strokes[i]
+                patch = cover(i)
+                if extends is not None and extends[i] >= 0:  # drawn on from an earlier prefix
+                    patch = drawn_on(patch, cover(int(extends[i])), params.compositing)
                 gain, new, light = canvas.trial(patch, s.color[:channels])
                 canvas.commit(patch, new, light, gain)
                 k += 1

@@ -82,9 +82,13 @@ class StrokeArrays:
     widths: np.ndarray  # (P,) float64
     opacity: np.ndarray  # (P,) float64
     colors: np.ndarray  # (n, 3) float64
+    # (n,) int64 or None: for a stroke drawn on (a longer prefix of the same path, see generate.py), the
+    # index of the prefix it continues; -1 for a stroke of its own. Drawn on, a stroke adds only the ink
+    # its longer path has beyond the shorter one's (raster.drawn_on).
+    extends: np.ndarray | None = None
 
     @staticmethod
-    def from_strokes(strokes: Sequence[Stroke]) -> StrokeArrays:
+    def from_strokes(strokes: Sequence[Stroke], extends: Sequence[int] | None = None) -> StrokeArrays:
         counts = [len(s.points) for s in strokes]
         offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
 
@@ -98,6 +102,7 @@ class StrokeArrays:
             widths=cat("widths", (0,)),
             opacity=cat("opacity", (0,)),
             colors=np.array([s.color for s in strokes]).reshape(-1, 3),
+            extends=None if extends is None else np.asarray(extends, np.int64).reshape(len(strokes)),
         )
 
     def to_strokes(self) -> list[Stroke]:

@@ -55,6 +55,8 @@ def to_bytes(tam: Tam) -> bytes:
         for name in _STROKE_FIELDS:
             entries[f"strokes/{name}.npy"] = _npy(getattr(tam.strokes, name))
         entries["strokes/columns.npy"] = _npy(tam.stroke_columns)
+        if tam.strokes.extends is not None:
+            entries["strokes/extends.npy"] = _npy(tam.strokes.extends)
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
         for name, data in entries.items():
@@ -93,7 +95,10 @@ def from_bytes(data: bytes, source: str = "data") -> Tam:
             sizes = tuple(int(s) for s in header["sizes"])
             strokes = columns = None
             if header.get("has_strokes"):
-                strokes = StrokeArrays(**{n: arr(f"strokes/{n}.npy") for n in _STROKE_FIELDS})
+                strokes = StrokeArrays(
+                    **{n: arr(f"strokes/{n}.npy") for n in _STROKE_FIELDS},
+                    extends=arr("strokes/extends.npy") if "strokes/extends.npy" in names else None,
+                )
                 columns = arr("strokes/columns.npy")
             return Tam(
                 sizes=sizes,

@@ -24,6 +24,11 @@ def test_round_trip_is_bit_exact(tmp_path, palette):
         assert a.dtype == b.dtype and np.array_equal(a, b)
     np.testing.assert_array_equal(back.stroke_columns, tam.stroke_columns)
     np.testing.assert_array_equal(back.strokes.points, tam.strokes.points)
+    if palette is None:  # hatch strokes grow (stipple dots do not): which prefix each draws on
+        assert (tam.strokes.extends >= 0).any()
+        np.testing.assert_array_equal(back.strokes.extends, tam.strokes.extends)
+    else:
+        assert back.strokes.extends is None
     assert tamfile.to_bytes(back) == path.read_bytes()
 
 

@@ -62,6 +62,33 @@ def test_best_of_n_spaces_strokes_more_evenly_than_one_candidate():
     assert measure.spacing_unevenness(best) < 0.045
 
 
+def test_strokes_keep_their_length_at_the_coarse_levels():
+    """At 32 px a whole stroke of the default hatch is about two of 64 tones' steps: strokes that start
+    there go in as prefixes of their path and grow over the next columns instead of being shortened to
+    fit (which left dashes a tenth of the tile long: median 0.12 at the 32 px level).
+    """
+    tam = generate("hatch", tones=64, seed=1)
+    strokes, extends = tam.strokes.to_strokes(), tam.strokes.extends
+    cols = tam.stroke_columns
+    n_tones = len(tam.tones)
+    grown = np.flatnonzero(extends >= 0)
+    assert len(grown) > 100
+    for k in grown:  # each continues its prefix along the same path, longer, from a later column
+        prior = strokes[extends[k]]
+        np.testing.assert_allclose(strokes[k].points[0], prior.points[0], atol=1e-12)
+        assert strokes[k].length > prior.length
+        assert cols[k, 0] > cols[extends[k], 0]
+    # Whole strokes: the last prefix of each (no later entry draws on it).
+    last = np.setdiff1d(np.arange(len(strokes)), extends[grown])
+    coarsest = (cols[last] < n_tones).sum(axis=1) - 1
+    length = np.array([strokes[k].length for k in last])
+    first_at_32 = length[coarsest == len(tam.sizes) - 1]
+    assert len(first_at_32) > 50
+    assert np.median(first_at_32) > 0.3, np.median(first_at_32)  # style length 0.35-0.8
+    err = np.abs(tam.achieved - tam.tones[None])
+    assert err.max() <= 0.006, err.max(axis=1)
+
+
 def _straight_bar_solid_share(width: float) -> float:
     """Solid share (as measure.solid_share counts it) of one long straight 45-degree bar of constant
     width, exactly anti-aliased, averaged over sub-texel offsets: what a stroke of that width can reach.

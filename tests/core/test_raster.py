@@ -94,6 +94,26 @@ def test_ink_darkens_overlaps_and_chalk_does_not():
     assert 1 - chalk.item() == pytest.approx(0.5)  # max(a, b)
 
 
+def test_a_stroke_drawn_on_inks_what_the_longer_stroke_alone_would():
+    short = Stroke([[0.1, 0.3], [0.4, 0.45]], widths=1.6, opacity=1.0)
+    long = Stroke([[0.1, 0.3], [0.5, 0.5], [0.8, 0.65]], widths=1.6, opacity=1.0)
+    size, black = 64, np.zeros(1)
+    a, b = raster.coverage(short, size), raster.coverage(long, size)
+
+    def draw(*patches: raster.Patch) -> np.ndarray:
+        v = np.ones((size * size, 1), np.float32)
+        for patch in patches:
+            v[patch.index] = raster.composite(v[patch.index], patch.alpha, black, "ink")
+        return v
+
+    alone = draw(b)
+    np.testing.assert_allclose(draw(a, raster.drawn_on(b, a, "ink")), alone, atol=1e-6)
+    # The control: the longer stroke composited over the shorter inks the shared edges twice.
+    assert (alone - draw(a, b)).max() > 0.1
+    # Chalk does not darken overlaps: drawn on, a stroke is its own coverage.
+    assert raster.drawn_on(b, a, "chalk") is b
+
+
 @pytest.mark.parametrize(
     "kwargs",
     [

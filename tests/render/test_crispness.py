@@ -61,7 +61,12 @@ def test_threshold_strokes_are_crisp_and_the_six_tone_blend_greys_them(bpy_run, 
     # No grey beyond the strokes' own anti-aliasing (render 0.47, TAM 0.50 with the default 1.6-texel
     # strokes; with 2.4-texel strokes the TAM had 0.40 and this render 0.39, the 0.40 asserted then).
     assert res["THRESHOLD"]["mid_grey"] <= tam
-    assert res["THRESHOLD"]["mid_grey"] < res["VOLUME"]["mid_grey"] < res["BLEND6"]["mid_grey"]
-    # The six-tone blend greys strokes the threshold scheme draws solid (1.07x on this still; 1.17x with
-    # 2.4-texel strokes, the 1.15x asserted then: edges dominate both, so the ratio is small).
+    # The volume blends two columns: no crisper than the thresholds, which show one. Since strokes grow
+    # (core/generate.py), neighbouring columns differ mostly at the ends of growing strokes, so the blend
+    # greys little more: 0.481 against 0.482 here (0.48 against 0.47 before, when whole strokes came in).
+    assert res["VOLUME"]["mid_grey"] > res["THRESHOLD"]["mid_grey"] - 0.005
+    assert res["VOLUME"]["mid_grey"] < res["BLEND6"]["mid_grey"]
+    # The six-tone blend greys strokes the threshold scheme draws solid (1.056x on this still, 1.07x before
+    # strokes grew; 1.17x with 2.4-texel strokes, the 1.15x asserted then: edges dominate both, so the ratio
+    # is small).
     assert res["BLEND6"]["mid_grey"] >= 1.05 * res["THRESHOLD"]["mid_grey"]
