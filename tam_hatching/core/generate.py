@@ -434,22 +434,32 @@ def _begin(
     target: float,
     slack: float,
     grain: float,
+    trials: dict[int, tuple],
 ) -> tuple[Stroke | None, list[Patch], _Growing | None]:
     """The stroke as it goes in: whole, or, where it would take level lv well past the target, the prefix
     that meets it, with the whole stroke to draw on in later columns. The finer levels take the prefix
     too: where one of them has less room left (`slack` past the target) than lv needs, the prefix that
     misses both by as much. None where no prefix worth drawing is left: lv is done for this column.
+    The whole stroke's trials (Canvas.trial per level) go into `trials`, for _commit.
     """
     c = canvases[lv]
     ink = stroke.color[: c.values.shape[-1]]
-    gain = c.trial(patches[lv], ink)[0]
+
+    def gain_at(k: int) -> float:
+        trials[k] = (patches[k], *canvases[k].trial(patches[k], ink))
+        return float(trials[k][1])
+
+    gain = gain_at(lv)
     need = target - c.darkness
     if need < _GROW_MIN * gain:
         return stroke, patches, None  # _commit leaves it out: the level is near enough its tone
     frac = 1.0 if gain <= _GROW_OVER * need else need / gain
     for k in range(lv):
-        finer = canvases[k].trial(patches[k], ink)[0]
         room = target + slack - canvases[k].darkness
+        # A stroke's darkness goes as 1 / size: a level with room for twice that needs no trial.
+        if room > 2.0 * gain * float(canvases.size[lv] / canvases.size[k]):
+            continue
+        finer = gain_at(k)
         if finer > room:
             frac = min(frac, max((need + room) / (gain + finer), 0.0))
     if frac >= 1.0:
@@ -784,17 +794,20 @@ def generate(
                 if not now:
                     break  # every level of the pass is done
                 growth = None
+                known: dict[int, tuple] = {}
                 if grow:
                     whole = patch
                     part, patch, growth = _begin(
-                        params, stroke, patch, canvases, max(now), target, slack, grain
+                        params, stroke, patch, canvases, max(now), target, slack, grain, known
                     )
                     if part is None:
                         done[max(now)] = True
                         continue
+                    if growth is not None:
+                        known = {}  # trials of the whole stroke, not of its prefix
                     stroke = part
                 before = canvases.darkness_sums()
-                start = _commit(patch, color, canvases, now, done, target, recent, inked, step)
+                start = _commit(patch, color, canvases, now, done, target, recent, inked, step, known)
                 if start is None:
                     break
                 if growth is not None:
@@ -852,15 +865,17 @@ def _commit(
     recent: list[deque],
     inked: list[list[tuple[np.ndarray, np.ndarray]]],
     step: np.ndarray,
+    trials: dict[int, tuple] | None = None,
 ) -> int | None:
     """Add a stroke (its patches at every level down to the coarsest active one) to the coarsest active
     level that it does not overshoot, and every finer one; the darkness it adds goes to `inked` per level
     (for the blurred grids, brought up to date once per pass: scoring does not look at them in between).
 
     Returns that coarsest level, or None when every active level is better off without the stroke
-    (those levels are then marked done for this column).
+    (those levels are then marked done for this column). `trials`: the patches' Canvas.trial results
+    for some levels, where known.
     """
-    trials: dict[int, tuple] = {}
+    trials = {} if trials is None else trials
 
     def trial(lv: int) -> tuple:
         if lv not in trials:
