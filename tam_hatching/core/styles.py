@@ -14,7 +14,7 @@ SHAPES = ("line", "dot", "arc")
 class StyleParams:
     shape: str = "line"
     length: tuple[float, float] = (0.35, 0.8)  # tile units (arc length for arcs)
-    width: float = 1.6  # texels, where the pressure is 1
+    width: float = 1.2  # texels, where the pressure is 1
     width_jitter: float = 0.08  # relative standard deviation
     taper: float = 0.25  # end width as a fraction of the full width
     taper_length: float = 0.12  # fraction of the stroke over which each end thins

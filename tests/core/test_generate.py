@@ -10,7 +10,7 @@ from tam_hatching.core.palette import palette_color, parse_palette
 from tam_hatching.core.raster import coverage, stroke_image
 from tam_hatching.core.rebuild import rebuild_images
 from tam_hatching.core.strokes import Stroke
-from tam_hatching.core.styles import STYLES, propose, style_params
+from tam_hatching.core.styles import STYLES, propose, style_params, width_profile
 from tam_hatching.core.tam import tone_tolerance
 
 
@@ -89,24 +89,28 @@ def test_strokes_keep_their_length_at_the_coarse_levels():
     assert err.max() <= 0.006, err.max(axis=1)
 
 
-def _straight_bar_solid_share(width: float) -> float:
-    """Solid share (as measure.solid_share counts it) of one long straight 45-degree bar of constant
-    width, exactly anti-aliased, averaged over sub-texel offsets: what a stroke of that width can reach.
+def _straight_bar_solid_share(style: str) -> float:
+    """Solid share (as measure.solid_share counts it) of one long straight 45-degree bar with the style's
+    width, tapered ends and pressure, exactly anti-aliased, averaged over sub-texel offsets: what a stroke
+    of that shape can reach.
     """
+    p = style_params(style)
+    widths = p.width * width_profile(p, 33)
     shares = []
     for off in np.linspace(0.0, 1.0, 7, endpoint=False) / 128:
-        pts = np.array([[0.1 + off, 0.1], [0.6 + off, 0.6]])
-        a = coverage(Stroke(pts, np.full(2, width), np.ones(2), np.zeros(3), order=0), 128).alpha
+        pts = np.linspace([0.1 + off, 0.1], [0.6 + off, 0.6], 33)
+        a = coverage(Stroke(pts, widths, np.ones(33), np.zeros(3), order=0), 128).alpha
         a = a[a > 0.02]
         shares.append(float((a >= measure.SOLID).mean()))
     return float(np.mean(shares))
 
 
 def test_pen_strokes_have_solid_cores():
-    # Solid ink with anti-aliased edges: inked texels are black but for the edges a stroke of its width
-    # must have (a thin bar is mostly edge: 0.33 of a 1.6-texel bar's texels are solid, 0.48 at 2.4).
+    # Solid ink with anti-aliased edges: inked texels are black but for the edges a stroke of its shape
+    # must have (a thin bar is mostly edge: 0.23 of a 1.2-texel bar's texels are solid, 0.33 at 1.6, 0.48
+    # at 2.4, before tapering).
     for style in ("hatch", "crosshatch"):
-        bar = _straight_bar_solid_share(style_params(style).width)
+        bar = _straight_bar_solid_share(style)
         assert measure.solid_share(sample(style)) > 0.8 * bar, (style, bar)
 
 

@@ -5,6 +5,8 @@ The figure measured is the mid-grey share of inked pixels (core/measure.py). Ant
 of it, and they are most of a thin pen line's pixels: the TAM's own finest level, exactly anti-aliased at
 one texel per pixel, already has that share, and on this still texels are no larger than pixels. So the
 threshold render is held to the TAM's own share (it adds no grey of its own), and the blends above it.
+The default 1.2-texel strokes are nearly all edge, so the six-tone blend's greying of whole strokes is
+measured with strokes that have cores (2.4 texels), as well.
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ import tam_hatching
 from PIL import Image
 from tam_hatching import demo_scene
 from tam_hatching.core import measure, pack
+from tam_hatching.core.generate import generate
+from tam_hatching.nodes import assets
 from tam_hatching.render import pipeline
 
 out = sys.argv[1]
@@ -34,39 +38,54 @@ scene.frame_set(scene.frame_start + 23)  # the demo's schemes still
 scene.tam_hatching.tone_from = "SIMPLE"
 bpy.data.objects["Key"].data.energy = 1.0
 bpy.data.objects["Fill"].data.energy = 0.3
-res = {}
-for scheme in ("VOLUME", "THRESHOLD", "BLEND6"):
-    for obj in scene.objects:
-        if obj.type == "MESH":
+meshes = [obj for obj in scene.objects if obj.type == "MESH"]
+
+
+def own_share(tam):
+    # The TAM's own share: its finest level, one texel per pixel, over the tones the still shows.
+    grey = pack.grey_stack(tam, 0)
+    shown = [j for j, t in enumerate(tam.tones) if 0.1 <= t <= 0.9]
+    return float(np.median([measure.mid_grey_share(grey[j]) for j in shown]))
+
+
+res = {"tam": own_share(pipeline.resolve_tam(meshes[0], scene))}
+wide = generate("hatch", tones=64, seed=1, width=2.4)
+for strokes in ("default", "wide"):
+    if strokes == "wide":
+        block = assets.store_tam(wide, "Wide")
+        for obj in meshes:
+            obj.tam_hatching.tam = block
+        res["wide tam"] = own_share(wide)
+    for scheme in ("VOLUME", "THRESHOLD", "BLEND6"):
+        for obj in meshes:
             obj.tam_hatching.scheme = scheme
-    scene.render.filepath = f"{out}/{scheme}.png"
-    bpy.ops.render.render(write_still=True)
-    light = np.asarray(Image.open(scene.render.filepath).convert("L"))
-    res[scheme] = {"mid_grey": measure.mid_grey_share(light), "ink": float((light < 128).mean())}
-# The TAM's own share: its finest level, one texel per pixel, over the tones the still shows.
-tam = pipeline.resolve_tam(bpy.data.objects["Suzanne"], scene)
-grey = pack.grey_stack(tam, 0)
-shown = [j for j, t in enumerate(tam.tones) if 0.1 <= t <= 0.9]
-res["tam"] = float(np.median([measure.mid_grey_share(grey[j]) for j in shown]))
+        scene.render.filepath = f"{out}/{strokes}_{scheme}.png"
+        bpy.ops.render.render(write_still=True)
+        light = np.asarray(Image.open(scene.render.filepath).convert("L"))
+        res[f"{strokes} {scheme}"] = {
+            "mid_grey": measure.mid_grey_share(light),
+            "ink": float((light < 128).mean()),
+        }
 emit(res)
 """
 
 
 def test_threshold_strokes_are_crisp_and_the_six_tone_blend_greys_them(bpy_run, tmp_path):
     res = bpy_run(SCRIPT, args=[str(tmp_path)]).result
-    tam = res.pop("tam")
-    print({k: round(v["mid_grey"], 3) for k, v in res.items()}, "TAM's own:", round(tam, 3))
+    tam, wide = res.pop("tam"), res.pop("wide tam")
+    share = {k: v["mid_grey"] for k, v in res.items()}
+    print({k: round(v, 3) for k, v in share.items()}, "TAMs' own:", round(tam, 3), round(wide, 3))
     for scheme in res.values():
         assert scheme["ink"] > 0.01  # the models are hatched
-    # No grey beyond the strokes' own anti-aliasing (render 0.47, TAM 0.50 with the default 1.6-texel
-    # strokes; with 2.4-texel strokes the TAM had 0.40 and this render 0.39, the 0.40 asserted then).
-    assert res["THRESHOLD"]["mid_grey"] <= tam
-    # The volume blends two columns: no crisper than the thresholds, which show one. Since strokes grow
-    # (core/generate.py), neighbouring columns differ mostly at the ends of growing strokes, so the blend
-    # greys little more: 0.481 against 0.482 here (0.48 against 0.47 before, when whole strokes came in).
-    assert res["VOLUME"]["mid_grey"] > res["THRESHOLD"]["mid_grey"] - 0.005
-    assert res["VOLUME"]["mid_grey"] < res["BLEND6"]["mid_grey"]
-    # The six-tone blend greys strokes the threshold scheme draws solid (1.056x on this still, 1.07x before
-    # strokes grew; 1.17x with 2.4-texel strokes, the 1.15x asserted then: edges dominate both, so the ratio
-    # is small).
-    assert res["BLEND6"]["mid_grey"] >= 1.05 * res["THRESHOLD"]["mid_grey"]
+    for strokes, own in (("default", tam), ("wide", wide)):
+        # No grey beyond the strokes' own anti-aliasing (render 0.544 against the TAM's 0.573 with the
+        # default strokes, 0.379 against 0.385 with the wide ones).
+        assert share[f"{strokes} THRESHOLD"] <= own
+        # The volume blends two columns: no crisper than the thresholds, which show one. Strokes grow
+        # (core/generate.py), so neighbouring columns differ mostly at the ends of growing strokes and
+        # the blend greys little more (0.550 against 0.544 with the default strokes).
+        assert share[f"{strokes} VOLUME"] > share[f"{strokes} THRESHOLD"] - 0.005
+        assert share[f"{strokes} VOLUME"] < share[f"{strokes} BLEND6"]
+    # The six-tone blend greys whole strokes that the threshold scheme draws solid, where strokes have
+    # cores to grey: 1.17x here (with the default 1.2-texel strokes edges dominate both: 1.04x).
+    assert share["wide BLEND6"] >= 1.15 * share["wide THRESHOLD"]
