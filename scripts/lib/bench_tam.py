@@ -26,7 +26,7 @@ def main() -> None:
             tam = generate(style, tones=tones, sizes=SIZES, seed=1)
             dt = time.perf_counter() - t0
             err = abs(tam.achieved - tam.tones).max()
-            n = len(tam.stroke_columns)
+            n = tam.stroke_count
             print(
                 f"{style:12s}{tones:6d}{dt:9.2f}{n:9d}{err:18.4f}  {tam.reached.mean():6.0%}"
                 f"{measure.spacing_unevenness(tam):9.4f}{measure.solid_share(tam):7.2f}"

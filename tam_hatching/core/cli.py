@@ -114,9 +114,8 @@ def _generate(a: argparse.Namespace) -> int:
     )
     tam.name = a.name or out.stem
     tamfile.save(tam, out)
-    n = 0 if tam.stroke_columns is None else len(tam.stroke_columns)
     print(
-        f"wrote {out}: {len(tam.tones)} tones x {len(tam.sizes)} levels, {n} strokes, "
+        f"wrote {out}: {len(tam.tones)} tones x {len(tam.sizes)} levels, {tam.stroke_count} strokes, "
         f"{time.perf_counter() - t0:.1f} s"
     )
     if not tam.reached.all():

@@ -99,6 +99,14 @@ class Tam:
         return self.images[0].ndim == 4
 
     @property
+    def stroke_count(self) -> int:
+        """Strokes in the stroke list, a growing stroke once (its prefixes are entries of their own)."""
+        if self.strokes is None or self.stroke_columns is None:
+            return 0
+        ext = self.strokes.extends
+        return len(self.stroke_columns) - (0 if ext is None else int((ext >= 0).sum()))
+
+    @property
     def achieved(self) -> np.ndarray:
         """(L, T) mean darkness of every stored image."""
         return np.stack([darkness(img, self.is_color) for img in self.images])

@@ -74,7 +74,7 @@ def summary(tam: Tam) -> dict[str, Any]:
         "tones": len(tam.tones),
         "sizes": [int(s) for s in tam.sizes],
         "color": bool(tam.is_color),
-        "strokes": 0 if tam.stroke_columns is None else len(tam.stroke_columns),
+        "strokes": tam.stroke_count,
         "darkest": float(achieved[0].max()),
         "reached": float(reached.mean()),
     }

@@ -250,7 +250,7 @@ class TAM_OT_generate(_JobOperator, bpy.types.Operator):
             self,
             "INFO",
             f"Generated {ng.name!r}: {len(tam.tones)} tones x "
-            f"{'/'.join(map(str, tam.sizes))} px, {len(tam.stroke_columns):,} strokes, "
+            f"{'/'.join(map(str, tam.sizes))} px, {tam.stroke_count:,} strokes, "
             f"{tam.reached.mean():.0%} of images on tone{_assign_note(assigned)}",
         )
         return {"FINISHED"}

@@ -80,6 +80,7 @@ def test_strokes_keep_their_length_at_the_coarse_levels():
         assert cols[k, 0] > cols[extends[k], 0]
     # Whole strokes: the last prefix of each (no later entry draws on it).
     last = np.setdiff1d(np.arange(len(strokes)), extends[grown])
+    assert tam.stroke_count == len(last) < len(strokes)  # what the CLI and the UI report
     coarsest = (cols[last] < n_tones).sum(axis=1) - 1
     length = np.array([strokes[k].length for k in last])
     first_at_32 = length[coarsest == len(tam.sizes) - 1]
