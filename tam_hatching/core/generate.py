@@ -688,7 +688,7 @@ def _nearest_tone(
 class _Canvases(list[Canvas]):
     """The levels' canvases, their luma in one flat array (so that one call looks at several levels)."""
 
-    def darkness_sums(self) -> list[float]:
+    def darknesses(self) -> list[float]:
         return [c.darkness for c in self]
 
     def __init__(self, sizes: Sequence[int], channels: int, mode: str) -> None:
@@ -806,7 +806,7 @@ def generate(
                     if growth is not None:
                         known = {}  # trials of the whole stroke, not of its prefix
                     stroke = part
-                before = canvases.darkness_sums()
+                before = canvases.darknesses()
                 start = _commit(patch, color, canvases, now, done, target, recent, inked, step, known)
                 if start is None:
                     break
