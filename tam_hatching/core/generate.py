@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from .palette import palette_color, parse_palette
-from .raster import Canvas, Patch, coverages, drawn_on, stroke_image
+from .raster import Canvas, Patch, alpha_at, coverages, drawn_on, stroke_image
 from .strokes import Stroke, StrokeArrays
 from .styles import Candidates, StyleParams, propose, stroke_grain, style_params, width_profile
 from .tam import Tam, check_sizes, check_tones
@@ -153,6 +153,15 @@ class _Blurred:
             minlength=n * n,
         )
 
+    def add_inked(self, inked: Sequence[Sequence[tuple[np.ndarray, np.ndarray]]]) -> None:
+        """add() of the darkness strokes added, per level (pixel indices and darkness, as _commit keeps
+        them), each level's in one call.
+        """
+        for lv, parts in enumerate(inked):
+            if parts:
+                index, dark = (np.concatenate(a) for a in zip(*parts, strict=True))
+                self.add(lv, index, dark)
+
     def at_cells(self, lv: int, n: int) -> np.ndarray:
         """Level lv's blurred darkness at the cell centres of an n x n grid (flat), as `sample` gives it."""
         if n == self.n[lv]:
@@ -262,7 +271,7 @@ def _groups(
     (see _REACH), for strokes about `span` long (tile units). Every stroke taken goes into every active
     level, so the groups take in all (_TAKE each) no more strokes than any active level still needs, at
     `step` (per level, the darkness its recent strokes added); within a few strokes of its tone a level
-    gets one at a time, shortened to fit (_length_scale).
+    gets one at a time (grown, see _begin, or shortened to fit, _length_scale).
     """
     reach = (_REACH + 2.0 * p.width) / float(canvases.size[active[-1]])
     area = 2.0 * reach * (span + 2.0 * reach)
@@ -365,6 +374,18 @@ def _unit(m: int) -> np.ndarray:
 _width_profile = cache(width_profile)
 
 
+def _between(values: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per row of values (n, m, c), sampled along its m points at m positions evenly spaced from a to b
+    (n,) (in points, 0 to m - 1), linearly between points: the stretch of a polyline from a to b.
+    """
+    n, m = values.shape[:2]
+    u = a[:, None] + (b - a)[:, None] * _unit(m)[None, :]
+    j = np.minimum(u.astype(int), m - 2)
+    g = (u - j)[..., None]
+    rows = np.arange(n)[:, None]
+    return values[rows, j] + g * (values[rows, j + 1] - values[rows, j])
+
+
 @dataclass(eq=False)
 class _Growing:
     """A stroke drawn on across columns: its whole path, the fraction of it drawn so far, the coarsest level
@@ -393,11 +414,8 @@ class _Growing:
             return
         self.reserved = []
         for lv in range(self.level + 1):
-            whole, part = self.whole[lv], drawn[lv]
-            rest = np.zeros(whole.size * whole.size, np.float32)
-            rest[whole.index] = whole.alpha
-            rest[part.index] -= part.alpha
-            dark = np.maximum(rest[whole.index], 0.0).astype(np.float64)
+            whole = self.whole[lv]
+            dark = np.maximum(whole.alpha - alpha_at(drawn[lv], whole.index), 0.0).astype(np.float64)
             self.reserved.append((whole.index, dark))
             blurred.add(lv, whole.index, dark)
 
@@ -412,15 +430,11 @@ def _prefix(
     if frac >= 1.0:
         return points, widths, opacity
     m = len(points)
-    t = frac * _unit(m)
-    s = t * (m - 1)
-    i = np.minimum(s.astype(int), m - 2)
-    g = s - i
-    pts = points[i] + g[:, None] * (points[i + 1] - points[i])
-    w = widths[i] + g * (widths[i + 1] - widths[i])
-    op = opacity[i] + g * (opacity[i + 1] - opacity[i])
+    rows = np.concatenate([points, widths[:, None], opacity[:, None]], axis=1)[None]
+    cut = _between(rows, np.zeros(1), np.array([frac * (m - 1)]))[0]
+    pts, w, op = cut[:, :2], cut[:, 2], cut[:, 3]
     if p.taper_length > 0:
-        e = np.clip((frac - t) / p.taper_length, 0.0, 1.0)
+        e = np.clip((frac - frac * _unit(m)) / p.taper_length, 0.0, 1.0)
         w = w * (p.taper + (1.0 - p.taper) * e * (2.0 - e))
     return pts, w, op
 
@@ -548,10 +562,7 @@ def _draw_on(
         g.reserve(blurred, cover if frac < 1.0 else None)
         if frac >= 1.0:
             growing.remove(g)
-    for lv, parts in enumerate(inked):
-        if parts:
-            index, dark = (np.concatenate(a) for a in zip(*parts, strict=True))
-            blurred.add(lv, index, dark)
+    blurred.add_inked(inked)
     return out
 
 
@@ -565,7 +576,7 @@ def _fit(
     shortened stroke keeps its path and gets its tapered ends and pressure curve anew.
     """
     pts = cand.points
-    n, m, _ = pts.shape
+    m = pts.shape[1]
     if m == 1:
         return cand
     k = _FIT_SAMPLES
@@ -581,12 +592,7 @@ def _fit(
     lo = mid - np.where(left.any(axis=1), left.argmax(axis=1), mid + 1) + 1
     lo = np.clip(np.minimum(lo, mid - keep), 0, k - 1)
     hi = np.clip(np.maximum(hi, mid + keep), 0, k - 1)
-    a, b = s[lo], s[hi]
-    u = a[:, None] + (b - a)[:, None] * _unit(m)[None, :]
-    j = np.minimum(u.astype(int), m - 2)
-    g = (u - j)[..., None]
-    rows = np.arange(n)[:, None]
-    cut = pts[rows, j] + g * (pts[rows, j + 1] - pts[rows, j])
+    cut = _between(pts, s[lo], s[hi])
     profile = _width_profile(p, m)
     full = cand.widths[:, m // 2] / profile[m // 2]
     return Candidates(cut, full[:, None] * profile[None, :], cand.opacity)
@@ -688,9 +694,6 @@ def _nearest_tone(
 class _Canvases(list[Canvas]):
     """The levels' canvases, their luma in one flat array (so that one call looks at several levels)."""
 
-    def darknesses(self) -> list[float]:
-        return [c.darkness for c in self]
-
     def __init__(self, sizes: Sequence[int], channels: int, mode: str) -> None:
         self.size = np.asarray(sizes, np.int64)
         self.base = np.cumsum(self.size**2) - self.size**2
@@ -699,6 +702,9 @@ class _Canvases(list[Canvas]):
             Canvas(s, channels, mode, light=self.light[b : b + s * s].reshape(s, s))
             for s, b in zip(sizes, self.base, strict=True)
         )
+
+    def darknesses(self) -> list[float]:
+        return [c.darkness for c in self]
 
 
 def generate(
@@ -831,10 +837,7 @@ def generate(
             if batch and params.shape != "dot":
                 taken = np.mean([b.length for b in batch])
                 span += _STEP_MEAN * (float(taken) - span)
-            for lv, parts in enumerate(inked):
-                if parts:
-                    index, dark = (np.concatenate(a) for a in zip(*parts, strict=True))
-                    blurred.add(lv, index, dark)
+            blurred.add_inked(inked)
         else:
             stalled[:] = True  # stroke budget spent: nothing darker can be reached
         for lv, c in enumerate(canvases):

@@ -259,9 +259,8 @@ def coverages(
     """
     if not strokes:
         return []
-    if (
-        len({len(s.points) for s in strokes}) > 1
-    ):  # one point count per pass (the generator's strokes all have the same)
+    if len({len(s.points) for s in strokes}) > 1:
+        # One point count per pass (the generator's strokes all have the same).
         return [coverages([s], sizes, grain, image)[0] for s in strokes]
     xy, hw, op, along, counts = outlines(strokes, sizes)
     n_inst = len(counts)
@@ -318,6 +317,14 @@ def composite(values: np.ndarray, alpha: np.ndarray, ink: np.ndarray, mode: str)
     raise ValueError(f"unknown compositing mode {mode!r} (choose from {', '.join(MODES)})")
 
 
+def alpha_at(patch: Patch, index: np.ndarray) -> np.ndarray:
+    """The patch's coverage at flat pixel indices, 0 where it has none (its indices are increasing)."""
+    if len(patch.index) == 0:
+        return np.zeros(len(index), np.float32)
+    pos = np.minimum(np.searchsorted(patch.index, index), len(patch.index) - 1)
+    return np.where(patch.index[pos] == index, patch.alpha[pos], np.float32(0.0))
+
+
 def drawn_on(longer: Patch, shorter: Patch, mode: str) -> Patch:
     """The coverage that draws a stroke on from `shorter` (its earlier prefix, already composited) to
     `longer`: composited after the shorter one, it leaves what the longer alone would, so the strokes'
@@ -326,9 +333,7 @@ def drawn_on(longer: Patch, shorter: Patch, mode: str) -> Patch:
     """
     if mode == "chalk":
         return longer
-    old = np.zeros(longer.size * longer.size, np.float32)
-    old[shorter.index] = shorter.alpha
-    before = old[longer.index]
+    before = alpha_at(shorter, longer.index)
     alpha = np.where(before < 1.0, (longer.alpha - before) / np.maximum(1.0 - before, 1e-12), 0.0)
     return Patch(longer.index, np.clip(alpha, 0.0, 1.0).astype(np.float32), longer.size)
 

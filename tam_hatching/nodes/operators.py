@@ -44,7 +44,6 @@ from ..jobs import (
 )
 from . import assets as tam_assets
 
-# The custom-stroke fields start from the default style's own values.
 _HATCH = PRESETS["hatch"]
 
 # The custom-stroke fields of the generate operator, which the sidebar mirrors as gen_<name>: one

@@ -265,7 +265,7 @@ def material_albedo(mat: Any) -> Albedo:
         return Albedo((0.0, 0.0, 0.0))  # no surface shader: EEVEE draws it black
     node = src[0]
     if node.type == "EMISSION":
-        emission = _emission(node, "Color", "Strength")
+        emission = _emission(node, ("Color",), "Strength")
         if emission is None:
             fallback.note = f"material '{mat.name}': emission not read, its viewport display colour is used"
             return fallback
@@ -295,12 +295,9 @@ def material_albedo(mat: Any) -> Albedo:
     return result
 
 
-def _emission(
-    node: Any, color_names: str | tuple[str, ...], strength_name: str
-) -> tuple[float, float, float] | None:
+def _emission(node: Any, color_names: tuple[str, ...], strength_name: str) -> Vec3 | None:
     """Colour x strength of an emission (both constants); None: not readable."""
-    names = (color_names,) if isinstance(color_names, str) else color_names
-    color, strength = _input(node, *names), _input(node, strength_name)
+    color, strength = _input(node, *color_names), _input(node, strength_name)
     if color is None or strength is None:
         return (0.0, 0.0, 0.0)
     k = float(strength.default_value) if not strength.is_linked else float("nan")

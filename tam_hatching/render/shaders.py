@@ -146,13 +146,17 @@ def normal_matrix(m3: Any) -> np.ndarray:
     return cof / det if abs(det) > 1e-20 else np.identity(3)
 
 
-def _per_slot(values: Any) -> np.ndarray:
-    """(MAX_SLOTS, 4): rgb per material slot (later slots repeat slot 0), zeros by default."""
+def _per_slot(values: Any, columns: int = 3, rgb: float = 0.0) -> np.ndarray:
+    """(MAX_SLOTS, 4): `columns` values per material slot (later slots repeat slot 0); without values,
+    `rgb` in every slot's first three.
+    """
     out = np.zeros((MAX_SLOTS, 4), np.float32)
+    out[:, :3] = rgb
     if values is not None:
-        b = np.asarray(values, dtype=np.float32).reshape(-1, 3)[:MAX_SLOTS]
-        out[: len(b), :3] = b
-        out[len(b) :, :3] = b[0] if len(b) else 0.0
+        b = np.asarray(values, dtype=np.float32).reshape(-1, columns)[:MAX_SLOTS]
+        out[: len(b), :columns] = b
+        if len(b):
+            out[len(b) :, :columns] = b[0]
     return out
 
 
@@ -205,15 +209,8 @@ def pack_object_data(
     data[72:76] = (kind, 1.0 if from_position else 0.0, checker_scale, 0.0)
     data[76:79] = lo
     data[80:83] = inv
-    alb = np.zeros((MAX_SLOTS, 4), np.float32)
-    alb[:, :3] = 0.8
-    if slot_albedo is not None:
-        a = np.asarray(slot_albedo, dtype=np.float32).reshape(-1, 4)[:MAX_SLOTS]
-        alb[: len(a)] = a
-        alb[len(a) :] = a[0] if len(a) else alb[len(a) :]
-    add = _per_slot(slot_add)
-    data[84 : 84 + 4 * MAX_SLOTS] = alb.ravel()
-    data[84 + 4 * MAX_SLOTS : 84 + 8 * MAX_SLOTS] = add.ravel()
+    data[84 : 84 + 4 * MAX_SLOTS] = _per_slot(slot_albedo, columns=4, rgb=0.8).ravel()
+    data[84 + 4 * MAX_SLOTS : 84 + 8 * MAX_SLOTS] = _per_slot(slot_add).ravel()
     data[84 + 8 * MAX_SLOTS : 84 + 12 * MAX_SLOTS] = _per_slot(slot_emission).ravel()
     data[84 + 12 * MAX_SLOTS :] = tile_vary
     return data
