@@ -10,7 +10,7 @@ from pathlib import Path
 
 from . import images, measure, tamfile
 from .generate import DEFAULT_CANDIDATES, DEFAULT_SIZES, generate
-from .styles import STYLES
+from .styles import SHADOW_FROM, STYLES
 
 
 def _ints(text: str) -> list[int]:
@@ -71,6 +71,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     g.add_argument("--curvature", type=float, help="sideways bend at the middle, fraction of the length")
     g.add_argument("--wobble", type=float, help="sideways tremor, fraction of the length")
+    g.add_argument(
+        "--shadow-width",
+        type=float,
+        help=f"width factor of the strokes at black (they widen from darkness {SHADOW_FROM:g})",
+    )
     g.add_argument("--stroke-image", help="grey PNG of one mark, stretched along every stroke")
     g.add_argument("--name", default="", help="name stored in the file")
     g.add_argument("-o", "--output", required=True, help="the .tam file to write")
@@ -110,6 +115,7 @@ def _generate(a: argparse.Namespace) -> int:
         pressure=None if a.pressure is None else tuple(a.pressure),
         curvature=a.curvature,
         wobble=a.wobble,
+        shadow_width=a.shadow_width,
         image=None if a.stroke_image is None else str(Path(a.stroke_image).resolve()),
     )
     tam.name = a.name or out.stem

@@ -140,18 +140,14 @@ class _Blurred:
         ky, kx, kw = self.kernels[lv]
         bits, cbits = size.bit_length() - 1, c.bit_length() - 1  # powers of two: shifts divide
         cells = ((index >> (bits + cbits)) << (bits - cbits)) | ((index & (size - 1)) >> cbits)
-        per = np.bincount(cells, weights=dark, minlength=n * n)
-        # The cells the stroke touches (a zero sum among them splats zeros: the sums stay the same).
-        touched = np.zeros(n * n, bool)
-        touched[cells] = True
-        hit = np.flatnonzero(touched)
+        # The cells the stroke touches and its darkness in each; then only the grid cells their kernels
+        # reach are touched (at 1024 px the grid has 65,536 cells, a batch of strokes a few thousand).
+        hit, which = np.unique(cells, return_inverse=True)
+        per = np.bincount(which, weights=dark)
         rows = ((hit >> (bits - cbits))[:, None] + ky[None]) & (n - 1)
         cols = ((hit & (n - 1))[:, None] + kx[None]) & (n - 1)
-        self.grids[lv] += np.bincount(
-            ((rows << (bits - cbits)) | cols).ravel(),
-            weights=(per[hit][:, None] * kw[None]).ravel(),
-            minlength=n * n,
-        )
+        flat = ((rows << (bits - cbits)) | cols).ravel()
+        np.add.at(self.grids[lv], flat, (per[:, None] * kw[None]).ravel())
 
     def add_inked(self, inked: Sequence[Sequence[tuple[np.ndarray, np.ndarray]]]) -> None:
         """add() of the darkness strokes added, per level (pixel indices and darkness, as _commit keeps

@@ -379,5 +379,7 @@ class Canvas:
 
     def snapshot(self) -> np.ndarray:
         """The level as stored: uint8, 255 = paper; (s, s) grey or (s, s, 3) RGB."""
-        img = np.rint(np.clip(self.values, 0, 1) * 255).astype(np.uint8)
+        img = np.clip(self.values, 0, 1)
+        img *= 255  # in place: at 1024 px a level is a million values, snapshotted once per column
+        img = np.rint(img, out=img).astype(np.uint8)
         return img[..., 0] if img.shape[-1] == 1 else img

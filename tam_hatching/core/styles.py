@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 SHAPES = ("line", "dot", "arc")
+SHADOW_FROM = 0.8  # darkness from which strokes widen toward shadow_width
 
 
 @dataclass(frozen=True)
@@ -19,6 +20,10 @@ class StyleParams:
     taper: float = 0.25  # end width as a fraction of the full width
     taper_length: float = 0.12  # fraction of the stroke over which each end thins
     pressure: tuple[float, ...] = (1.0, 1.0, 0.85)  # width factor along the stroke, start to end
+    # Width factor of the darkest tone's strokes: a pen pressed harder in the deep shadows, widening from
+    # SHADOW_FROM to this at black. Thin strokes there mostly land on ink (the paper left is the grey
+    # edges of earlier strokes) and black takes ever more of them.
+    shadow_width: float = 2.5
     angle: float = 45.0  # degrees from the u axis
     angle_jitter: float = 2.5  # degrees, standard deviation; arcs take uniform orientations
     curvature: float = 0.015  # sideways bend at the middle, as a fraction of the length (random sign)
@@ -39,6 +44,8 @@ class StyleParams:
             raise ValueError(f"length range must satisfy 0 <= min <= max <= 4 tile units, got {self.length}")
         if not np.isfinite(self.width) or self.width <= 0:
             raise ValueError(f"width must be a positive number of texels, got {self.width}")
+        if not np.isfinite(self.shadow_width) or not 0.25 <= self.shadow_width <= 8:
+            raise ValueError(f"shadow width must be a factor between 0.25 and 8, got {self.shadow_width}")
         if not np.isfinite(self.angle_jitter) or self.angle_jitter < 0:
             raise ValueError(f"angle jitter must be >= 0, got {self.angle_jitter}")
         if not 0 <= self.taper <= 1:
@@ -201,7 +208,8 @@ def propose(
         raise ValueError(f"{n} candidates do not split into {groups} groups")
     centre = rng.random((n, 2)) if centre is None else centre
     length = rng.uniform(p.length[0], p.length[1], n) * length_scale
-    width = p.width * np.clip(1.0 + p.width_jitter * rng.standard_normal(n), 0.3, 3.0)
+    pen = shadow_factor(p, tone) * p.width
+    width = pen * np.clip(1.0 + p.width_jitter * rng.standard_normal(n), 0.3, 3.0)
     opacity = rng.uniform(p.opacity[0], p.opacity[1], n)
     if p.compositing == "chalk":
         opacity += (1.0 - opacity) * tone  # heavier pressure in the shadows, as with real chalk
@@ -240,6 +248,12 @@ def propose(
         pts = pts + normal * (p.wobble * length[:, None] * wave)[..., None]
     profile = width_profile(p, m)
     return Candidates(pts, width[:, None] * profile[None, :], np.repeat(opacity[:, None], m, axis=1))
+
+
+def shadow_factor(p: StyleParams, tone: float) -> float:
+    """Width factor of strokes made for a tone (see StyleParams.shadow_width)."""
+    ramp = min(max((tone - SHADOW_FROM) / (1.0 - SHADOW_FROM), 0.0), 1.0)
+    return 1.0 + (p.shadow_width - 1.0) * ramp
 
 
 def stroke_grain(p: StyleParams, tone: float) -> float:

@@ -29,7 +29,7 @@ from ..core.builtins import BUILTINS, builtin_path, builtin_sizes, builtin_tam
 from ..core.generate import DEFAULT_CANDIDATES, generate
 from ..core.palette import parse_palette
 from ..core.raster import stroke_image
-from ..core.styles import PRESETS, STYLES, format_pressure, parse_pressure, style_params
+from ..core.styles import PRESETS, SHADOW_FROM, STYLES, format_pressure, parse_pressure, style_params
 from ..core.tam import MAX_TONES
 from ..jobs import (
     UserError,
@@ -108,6 +108,14 @@ _STROKE_FIELDS: dict[str, Callable[[], Any]] = {
         max=0.5,
         description="Sideways tremor along a stroke, as a fraction of its length",
     ),
+    "shadow_width": lambda: FloatProperty(
+        name="Shadow Width",
+        default=_HATCH.shadow_width,
+        min=0.25,
+        max=8.0,
+        description="Width factor of the strokes at black: a pen pressed harder in the deep shadows "
+        f"(strokes widen from tone {SHADOW_FROM:g}); 1 keeps one width",
+    ),
     "stroke_image": lambda: StringProperty(
         name="Stroke Image",
         default="",
@@ -172,6 +180,7 @@ class TAM_OT_generate(_JobOperator, bpy.types.Operator):
     pressure: stroke_field("pressure")  # type: ignore[valid-type]
     curvature: stroke_field("curvature")  # type: ignore[valid-type]
     wobble: stroke_field("wobble")  # type: ignore[valid-type]
+    shadow_width: stroke_field("shadow_width")  # type: ignore[valid-type]
     stroke_image: stroke_field("stroke_image")  # type: ignore[valid-type]
     tam_name: StringProperty(
         name="Name",
@@ -212,6 +221,7 @@ class TAM_OT_generate(_JobOperator, bpy.types.Operator):
                 "pressure": parse_pressure(self.pressure),
                 "curvature": self.curvature,
                 "wobble": self.wobble,
+                "shadow_width": self.shadow_width,
                 "image": bpy.path.abspath(self.stroke_image) if self.stroke_image else "",
             }
         palette = [c.strip() for c in self.palette.split(",") if c.strip()] or None

@@ -131,6 +131,7 @@ class TAM_WindowSettings(bpy.types.PropertyGroup):
     gen_pressure: operators.stroke_field("pressure")  # type: ignore[valid-type]
     gen_curvature: operators.stroke_field("curvature")  # type: ignore[valid-type]
     gen_wobble: operators.stroke_field("wobble")  # type: ignore[valid-type]
+    gen_shadow_width: operators.stroke_field("shadow_width")  # type: ignore[valid-type]
     gen_stroke_image: operators.stroke_field("stroke_image")  # type: ignore[valid-type]
     builtin: EnumProperty(
         name="Built-in",

@@ -56,11 +56,13 @@ def test_generate_stroke_shape_options(tmp_path):
     Image.fromarray(img).save(mark)
     out = tmp_path / "s.tam"
     args = ["generate", *SMALL, "--taper", "0.1", "--taper-length", "0.3", "--pressure", "0.8,1,0.6"]
-    args += ["--curvature", "0.04", "--wobble", "0.01", "--stroke-image", str(mark), "-o", str(out)]
+    args += ["--curvature", "0.04", "--wobble", "0.01", "--shadow-width", "1.5"]
+    args += ["--stroke-image", str(mark), "-o", str(out)]
     assert main(args) == 0
     p = tamfile.load(out).params
     assert (p["taper"], p["taper_length"], p["pressure"]) == (0.1, 0.3, [0.8, 1.0, 0.6])
     assert (p["curvature"], p["wobble"], p["image"]) == (0.04, 0.01, str(mark.resolve()))
+    assert p["shadow_width"] == 1.5
 
 
 def test_export_writes_every_level_and_tone(small_tam, tmp_path):

@@ -146,6 +146,27 @@ def test_shape_parameters_shape_the_candidates():
     assert length.min() > 0
 
 
+def test_strokes_widen_in_the_deep_shadows():
+    # The pen presses harder from SHADOW_FROM on: at black the strokes are shadow_width times as wide.
+    def widths(tone: float, **kw) -> np.ndarray:
+        return propose(style_params("hatch", **kw), np.random.default_rng(0), 50, tone).widths
+
+    np.testing.assert_array_equal(widths(0.5), widths(0.5, shadow_width=1.0))
+    np.testing.assert_allclose(widths(0.9) / widths(0.5), 1.75, rtol=1e-12)
+    np.testing.assert_allclose(widths(1.0) / widths(0.5), 2.5, rtol=1e-12)
+    np.testing.assert_array_equal(widths(1.0, shadow_width=1.0), widths(0.5))
+    # Thin strokes in the darkest tones land mostly on ink: wider ones reach black with far fewer strokes,
+    # and the tones before the shadows are the same strokes.
+    wide = generate("hatch", tones=16, sizes=(128, 64, 32), seed=3)
+    thin = generate("hatch", tones=16, sizes=(128, 64, 32), seed=3, shadow_width=1.0)
+    assert wide.reached.all() and thin.reached.all()
+    light = int(np.searchsorted(wide.tones, 0.8))
+    for a, b in zip(wide.images, thin.images, strict=True):
+        np.testing.assert_array_equal(a[:light], b[:light])
+    dark = [int((t.stroke_columns[:, 0] >= light).sum()) for t in (wide, thin)]
+    assert dark[0] < 0.7 * dark[1], dark
+
+
 def test_a_stroke_image_is_stretched_along_the_stroke(tmp_path):
     from PIL import Image
 
@@ -246,6 +267,8 @@ def test_colour_tam_strokes_follow_the_palette_path():
         ({"curvature": 0.9}, "curvature"),
         ({"wobble": float("nan")}, "wobble"),
         ({"taper_length": 0.7}, "taper length"),
+        ({"shadow_width": 0.0}, "shadow width"),
+        ({"shadow_width": float("inf")}, "shadow width"),
         ({"image": "/nonexistent/mark.png"}, "does not exist"),
         ({"style": "stipple", "image": "/nonexistent/mark.png"}, "line or arc"),
     ],

@@ -18,9 +18,9 @@ bpy.ops.wm.read_homefile(use_empty=True)
 res = {}
 common = dict(style="hatch", tones=4, resolution=32, levels=1, seed=2, custom_strokes=True)
 bpy.ops.tam.generate(**common, taper=0.1, taper_length=0.3, pressure="0.8, 1, 0.6", curvature=0.04,
-                     wobble=0.01, stroke_image=mark, tam_name="Shaped")
+                     wobble=0.01, shadow_width=1.5, stroke_image=mark, tam_name="Shaped")
 tam = tam_assets.tam_from_block(tam_assets.find_tam("Shaped"))
-keys = ("taper", "taper_length", "pressure", "curvature", "wobble", "image")
+keys = ("taper", "taper_length", "pressure", "curvature", "wobble", "shadow_width", "image")
 res["params"] = {k: tam.params[k] for k in keys}
 res["achieved"] = tam.achieved.tolist()
 for case, kw in {
@@ -51,6 +51,7 @@ def test_generate_operator_takes_stroke_shapes(bpy_run, tmp_path):
         "pressure": pytest.approx([0.8, 1.0, 0.6]),
         "curvature": pytest.approx(0.04),
         "wobble": pytest.approx(0.01),
+        "shadow_width": pytest.approx(1.5),
         "image": str(mark),
     }
     achieved = res["achieved"][0]

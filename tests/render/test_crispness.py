@@ -78,14 +78,14 @@ def test_threshold_strokes_are_crisp_and_the_six_tone_blend_greys_them(bpy_run, 
     for scheme in res.values():
         assert scheme["ink"] > 0.01  # the models are hatched
     for strokes, own in (("default", tam), ("wide", wide)):
-        # No grey beyond the strokes' own anti-aliasing (render 0.544 against the TAM's 0.573 with the
+        # No grey beyond the strokes' own anti-aliasing (render 0.554 against the TAM's 0.573 with the
         # default strokes, 0.379 against 0.385 with the wide ones).
         assert share[f"{strokes} THRESHOLD"] <= own
         # The volume blends two columns: no crisper than the thresholds, which show one. Strokes grow
         # (core/generate.py), so neighbouring columns differ mostly at the ends of growing strokes and
-        # the blend greys little more (0.550 against 0.544 with the default strokes).
+        # the blend greys little more (0.557 against 0.554 with the default strokes).
         assert share[f"{strokes} VOLUME"] > share[f"{strokes} THRESHOLD"] - 0.005
         assert share[f"{strokes} VOLUME"] < share[f"{strokes} BLEND6"]
     # The six-tone blend greys whole strokes that the threshold scheme draws solid, where strokes have
-    # cores to grey: 1.17x here (with the default 1.2-texel strokes edges dominate both: 1.04x).
+    # cores to grey: 1.18x here (with the default 1.2-texel strokes edges dominate both: 1.03x).
     assert share["wide BLEND6"] >= 1.15 * share["wide THRESHOLD"]

@@ -54,6 +54,6 @@ def test_sidebar_stroke_fields_mirror_the_generate_operator(bpy_run):
         """
     )
     fields = run.result
-    assert len(fields) == 11
+    assert len(fields) == 12
     for name, (op, wm) in fields.items():
         assert op == wm, name
