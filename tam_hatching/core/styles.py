@@ -86,6 +86,7 @@ class StyleParams:
         kw: dict[str, Any] = {
             k: tuple(v) if isinstance(v, list) else v for k, v in data.items() if k in known
         }
+        kw.setdefault("shadow_width", 1.0)  # parameters saved before strokes widened in the shadows
         return StyleParams(**kw)
 
 

@@ -10,7 +10,7 @@ from tam_hatching.core.palette import palette_color, parse_palette
 from tam_hatching.core.raster import coverage, stroke_image
 from tam_hatching.core.rebuild import rebuild_images
 from tam_hatching.core.strokes import Stroke
-from tam_hatching.core.styles import STYLES, propose, style_params, width_profile
+from tam_hatching.core.styles import STYLES, StyleParams, propose, style_params, width_profile
 from tam_hatching.core.tam import tone_tolerance
 
 
@@ -165,6 +165,11 @@ def test_strokes_widen_in_the_deep_shadows():
         np.testing.assert_array_equal(a[:light], b[:light])
     dark = [int((t.stroke_columns[:, 0] >= light).sum()) for t in (wide, thin)]
     assert dark[0] < 0.7 * dark[1], dark
+    # A TAM's parameters say what drew it: those saved before this parameter existed drew one width.
+    saved = wide.params
+    assert StyleParams.from_json(saved) == style_params("hatch")
+    older = {k: v for k, v in saved.items() if k != "shadow_width"}
+    assert StyleParams.from_json(older).shadow_width == 1.0
 
 
 def test_a_stroke_image_is_stretched_along_the_stroke(tmp_path):
