@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -220,19 +221,34 @@ def six_tone(tam: Tam) -> SixPack:
     return SixPack(levels, tam.tones[cols], cols)
 
 
-def memory_table(tam: Tam) -> list[tuple[str, int]]:
-    """Bytes each packing takes on the GPU, one texture per level and no mip chains (the shaders choose
-    levels themselves).
+def memory(sizes: Sequence[int], n_tones: int, color: bool = False) -> list[tuple[str, int]]:
+    """Bytes each packing of a TAM of this shape takes on the GPU, one texture per level and no mip chains
+    (the shaders choose levels themselves), as the packs' gpu_bytes count them: known before the TAM is
+    generated, so a size can be chosen by its cost.
     """
-    rows = [(f"volume ({lay})", volume(tam, lay).gpu_bytes) for lay in LAYOUTS if _paper_ok(tam, lay)]
-    rows.append(("thresholds (7 bins)", thresholds(tam).gpu_bytes))
-    if len(tam.tones) >= 6:
-        rows.append(("six-tone", six_tone(tam).gpu_bytes))
+    area = [int(s) * int(s) for s in sizes]
+    texel = 4 if color else 1  # RGB sits as RGBA8
+    rows = [("volume (full)", n_tones * sum(area) * texel)]
+    if paper_layout_error(n_tones, len(sizes)) is None:
+        slices = sum(len(paper_columns(n_tones, lv)) * a for lv, a in enumerate(area))
+        rows.append(("volume (paper)", slices * texel))
+    rows.append((f"thresholds ({MAX_BINS} bins)", 16 * sum(area)))  # four RGBA8 textures
+    if n_tones >= 6:
+        rows.append(("six-tone", 8 * sum(area)))  # two RGB images, as RGBA8
     return rows
 
 
-def _paper_ok(tam: Tam, layout: str) -> bool:
-    return layout == "full" or paper_layout_error(len(tam.tones), len(tam.sizes)) is None
+def memory_table(tam: Tam) -> list[tuple[str, int]]:
+    return memory(tam.sizes, len(tam.tones), tam.is_color)
+
+
+def memory_text(sizes: Sequence[int], n_tones: int, color: bool = False) -> str:
+    """One short line for the interface, the two schemes that take most: e.g. '5.6 MB volume, 1.4 MB
+    thresholds'.
+    """
+    rows = dict(memory(sizes, n_tones, color))
+    volume_mb, thresholds_mb = rows["volume (full)"] / 1e6, rows[f"thresholds ({MAX_BINS} bins)"] / 1e6
+    return f"{volume_mb:.1f} MB volume, {thresholds_mb:.1f} MB thresholds"
 
 
 @dataclass(frozen=True)

@@ -76,7 +76,7 @@ def default_key(style: str, tones: int, size: int, levels: int, seed: int) -> st
     return json.dumps([str(style), int(tones), list(builtin_sizes(size, levels)), int(seed)])
 
 
-def _default_settings(scene: Any) -> tuple[str, int, int, int, int]:
+def default_settings(scene: Any) -> tuple[str, int, int, int, int]:
     s = scene.tam_hatching
     return s.default_style, s.default_tones, s.default_size, s.default_levels, s.default_seed
 
@@ -107,7 +107,7 @@ def default_tam(
 
 
 def scene_default_tam(scene: Any) -> Tam:
-    return default_tam(*_default_settings(scene))
+    return default_tam(*default_settings(scene))
 
 
 def resolve_tam(obj: Any, scene: Any, default: Callable[[], Tam] | None = None) -> Tam:
@@ -132,7 +132,7 @@ def store_default_tams(engine_id: str) -> list[Any]:
         if scene.library is not None or scene.render.engine != engine_id:
             continue
         if any(tam_block_for_object(o) is None for o in assignable(scene.objects)):
-            needed.setdefault(default_key(*_default_settings(scene)), scene)
+            needed.setdefault(default_key(*default_settings(scene)), scene)
     kept = []
     for key, scene in needed.items():
         carrier = default_carrier(key)

@@ -129,6 +129,20 @@ def test_memory_targets_for_the_default_tam():
     assert rows["six-tone"] == 8 * (256**2 + 128**2 + 64**2 + 32**2)
 
 
+def test_memory_before_generation_is_what_the_packs_take():
+    # The figure the interface shows for a size not yet generated: the real packs' bytes, grey and colour,
+    # with the paper layout where the tones allow it.
+    for tam in (sample("hatch"), sample("stipple", palette=COLOR_PALETTE), _fake(15, (64, 32, 16, 8))):
+        paper = pack.paper_layout_error(len(tam.tones), len(tam.sizes)) is None
+        packs = {f"volume ({lay})": pack.volume(tam, lay) for lay in pack.LAYOUTS if paper or lay == "full"}
+        packs["thresholds (7 bins)"] = pack.thresholds(tam)
+        packs["six-tone"] = pack.six_tone(tam)
+        want = {name: p.gpu_bytes for name, p in packs.items()}
+        assert dict(pack.memory(tam.sizes, len(tam.tones), tam.is_color)) == want, tam.sizes
+    assert pack.memory_text((256, 128, 64, 32), 64) == "5.6 MB volume, 1.4 MB thresholds"
+    assert pack.memory_text((512, 256, 128, 64, 32), 64) == "22.3 MB volume, 5.6 MB thresholds"
+
+
 def test_paper_layout_needs_enough_tones():
     with pytest.raises(ValueError, match="paper layout"):
         pack.volume(_fake(3, (64, 32, 16)), "paper")

@@ -151,6 +151,7 @@ res["first_seconds"] = time.perf_counter() - t0
 res["first_report"] = jobs.REPORTS[-1][1]
 ng = tam_assets.active_tam(bpy.context)
 res["name"], res["info"] = ng.name, tam_assets.info(ng)
+res["stored_bytes"] = len(tam_assets.tam_bytes(ng))
 res["files"] = sorted(p.name for p in tam_assets.cache_dir().glob("*.tam"))
 t0 = time.perf_counter()
 bpy.ops.tam.add_builtin(builtin="color_stipple", tones=4, resolution=32, levels=1)
@@ -170,6 +171,7 @@ def test_builtin_tams_are_cached_in_the_user_folder(blender_user_dirs: UserDirs)
     assert cache.is_relative_to(blender_user_dirs.root), cache
     assert first["name"] == "TAM Colour Stipple"
     assert first["info"]["color"] is True and first["info"]["tones"] == 4
+    assert first["info"]["file_bytes"] == first["stored_bytes"] > 0  # the sidebar: what it adds to a .blend
     assert len(first["files"]) == 1 and first["files"][0].startswith("color_stipple-t4-s32-")
     assert first["reused"] is True and "from the cache" in first["report"]
     # A second Blender finds it in the cache.
