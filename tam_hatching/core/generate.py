@@ -808,7 +808,7 @@ def generate(
                     if growth is not None:
                         known = {}  # trials of the whole stroke, not of its prefix
                     stroke = part
-                before = canvases.darknesses()
+                before = canvases.darknesses() if growth is not None else []
                 start = _commit(patch, color, canvases, now, done, target, recent, inked, step, known)
                 if start is None:
                     break

@@ -21,6 +21,7 @@ def rebuild_images(tam: Tam) -> list[np.ndarray]:
     strokes = tam.strokes.to_strokes()
     first = np.asarray(tam.stroke_columns)
     extends = tam.strokes.extends
+    extended = set() if extends is None else {int(e) for e in extends if e >= 0}
     channels = 3 if tam.is_color else 1
     image = stroke_image(params.image) if params.image else None
     out = []
@@ -34,13 +35,19 @@ def rebuild_images(tam: Tam) -> list[np.ndarray]:
             grain = stroke_grain(params, float(tam.tones[first[i, 0]])) if params.grain else 0.0
             return coverage(strokes[i], size, grain, image)
 
+        # The coverage of each prefix a later entry draws on, kept from its own drawing until then.
+        prefixes: dict[int, Patch] = {}
         for j in range(len(tam.tones)):
             while k < len(order) and first[order[k], lv] <= j:
                 i = int(order[k])
                 s = strokes[i]
                 patch = cover(i)
+                if i in extended:
+                    prefixes[i] = patch
                 if extends is not None and extends[i] >= 0:  # drawn on from an earlier prefix
-                    patch = drawn_on(patch, cover(int(extends[i])), params.compositing)
+                    prior = int(extends[i])
+                    shorter = prefixes.pop(prior) if prior in prefixes else cover(prior)
+                    patch = drawn_on(patch, shorter, params.compositing)
                 gain, new, light = canvas.trial(patch, s.color[:channels])
                 canvas.commit(patch, new, light, gain)
                 k += 1

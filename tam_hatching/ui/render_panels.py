@@ -8,12 +8,11 @@ from typing import Any
 
 import bpy
 
-from ..core import pack
 from ..core.builtins import builtin_sizes
 from ..nodes import assets
 from ..render import color_management, mesh_batches, pipeline
 from ..render.engine import ENGINE_ID
-from .common import _prop
+from .common import _prop, draw_cost
 
 # --- Properties editor: object ----------------------------------------------------------------------------
 
@@ -158,14 +157,11 @@ class TAM_PT_render(_RenderPanel, bpy.types.Panel):
         col = layout.column(heading="Objects Without a TAM")
         for name in ("default_style", "default_tones", "default_size", "default_levels", "default_seed"):
             _prop(col, s, name)
-        # What a larger default costs, before it is generated.
-        sizes = builtin_sizes(s.default_size, s.default_levels)
-        col.label(text=f"GPU: {pack.memory_text(sizes, s.default_tones)}", icon="MEMORY")
+        # What a larger default costs, before it is generated (and, once saved, in the file).
         saved = assets.default_carrier(pipeline.default_key(*pipeline.default_settings(context.scene)))
-        if saved is not None and assets.info(saved).get("file_bytes"):
-            col.label(
-                text=f"{assets.info(saved)['file_bytes'] / 1e6:.1f} MB in the .blend", icon="FILE_BLEND"
-            )
+        file_bytes = assets.info(saved).get("file_bytes", 0) if saved is not None else 0
+        sizes = builtin_sizes(s.default_size, s.default_levels)
+        draw_cost(col, sizes, s.default_tones, file_bytes=file_bytes)
 
 
 class TAM_PT_render_shadows(_RenderPanel, bpy.types.Panel):

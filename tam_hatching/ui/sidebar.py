@@ -19,7 +19,6 @@ from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 from .. import jobs
 from ..authoring import canvas as gpen
 from ..authoring import operators as authoring_operators
-from ..core import pack
 from ..core.images import contact_sheet
 from ..core.styles import STYLES
 from ..core.tam import MAX_SIZE, MAX_TONES, MIN_SIZE
@@ -27,6 +26,7 @@ from ..core.tones import tone_table
 from ..nodes import assets as tam_assets
 from ..nodes import operators
 from ..preferences import get_preferences
+from .common import draw_cost
 
 CATEGORY = "TAM"
 
@@ -179,10 +179,7 @@ def _draw_tam_info(layout: Any, ng: Any) -> None:
     reached = float(meta.get("reached", 0.0))
     col.label(text=f"{reached:.0%} of images on tone", icon="CHECKMARK" if reached > 0.99 else "ERROR")
     if meta.get("sizes") and meta.get("tones"):
-        gpu = pack.memory_text(meta["sizes"], int(meta["tones"]), bool(meta.get("color")))
-        col.label(text=f"GPU: {gpu}", icon="MEMORY")
-    if meta.get("file_bytes"):
-        col.label(text=f"{meta['file_bytes'] / 1e6:.1f} MB in the .blend", icon="FILE_BLEND")
+        draw_cost(col, meta["sizes"], int(meta["tones"]), bool(meta.get("color")), meta.get("file_bytes", 0))
     if ng.library is not None:
         col.label(text=f"Linked from {ng.library.name}", icon="LINKED")
     if ng.asset_data is not None:
