@@ -141,6 +141,9 @@ def main(argv: list[str]) -> int:
 
     mid = scene.frame_start + (a.frames - 1) // 2
     scene.frame_set(mid)
+    # Twice the size, closer to the paper's Figure 4, which compares the schemes close up: there texels
+    # cover pixels and the schemes part (the thresholds cut strokes solid, the blends show them grey).
+    scene.render.resolution_percentage = 200
     shots = []
     for scheme, _label in SCHEMES:
         for obj in scene.objects:
@@ -151,6 +154,7 @@ def main(argv: list[str]) -> int:
         bpy.ops.render.render(write_still=True)
         shots.append(np.asarray(Image.open(path).convert("RGB")))
         path.unlink()
+    scene.render.resolution_percentage = 100
     # Crop to the models, as the paper's Figure 4 shows them close up.
     ink = np.any(np.stack(shots) < 250, axis=(0, 3))
     rows, cols = np.nonzero(ink.any(axis=1))[0], np.nonzero(ink.any(axis=0))[0]

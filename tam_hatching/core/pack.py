@@ -22,6 +22,9 @@ LAYOUTS = ("full", "paper")
 MAX_BINS = 7
 BIN_POWER = 1.5  # > 1: bins narrow toward the dark end, where strokes crowd
 _FILL_ROUNDS = 4  # texels an empty bin's position is borrowed across
+EDGE_SAMPLES = 33  # darkness samples of a threshold pack's edge ink (0, 1/32, ..., 1)
+EDGE_POINTS = 1 << 16  # blend samples per darkness the edge ink is measured on
+EDGE_TAP = 0.35  # texels: the offset of the four taps a magnified threshold lookup averages
 
 
 def grey_stack(tam: Tam, level: int) -> np.ndarray:
@@ -87,6 +90,7 @@ def volume(tam: Tam, layout: str = "full") -> VolumePack:
 class ThresholdPack:
     levels: list[np.ndarray]  # per level (4, s, s, 4) uint8: x0-3 | x4-6, modulation | h0-3 | h4-6, splotch
     bin_edges: np.ndarray  # (bins + 1,) darkness
+    edge_ink: np.ndarray  # (EDGE_SAMPLES,) float32: see edge_ink
 
     @property
     def gpu_bytes(self) -> int:
@@ -153,7 +157,7 @@ def thresholds(tam: Tam, seed: int = 0, bins: int = MAX_BINS, power: float = BIN
             ]
         )
         levels.append(tex)
-    return ThresholdPack(levels, edges)
+    return ThresholdPack(levels, edges, edge_ink(levels[0], seed))
 
 
 def _fill_empty_positions(x: np.ndarray, valid: np.ndarray, edges: np.ndarray) -> np.ndarray:
@@ -182,13 +186,75 @@ def _fill_empty_positions(x: np.ndarray, valid: np.ndarray, edges: np.ndarray) -
     return np.where(valid, x, np.clip(np.rint(filled), 1, 255)).astype(np.uint8)
 
 
+def _positions_heights(level: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(s, s, 7) float32 transition positions and heights of a packed level, in [0, 1]."""
+    x = np.concatenate([level[0], level[1][..., :3]], axis=-1).astype(np.float32) / 255.0
+    h = np.concatenate([level[2], level[3][..., :3]], axis=-1).astype(np.float32) / 255.0
+    return x, h
+
+
+def edge_ink(
+    level: np.ndarray, seed: int = 0, samples: int = EDGE_SAMPLES, points: int = EDGE_POINTS
+) -> np.ndarray:
+    """(samples,) float32: for darkness d = k / (samples - 1), the ink level at which the finest level's
+    strokes get their edge when it is magnified (texels larger than pixels).
+
+    Magnified, the GPU's bilinear blend of a thin stroke's texels is a soft grey ramp several pixels wide:
+    the shader draws ink solid where the blend (`magnified_ink`) passes this level, with a ramp of about
+    a pixel (the outline of the stroke, as a pen line has).  The level is the blend's quantile that keeps
+    each tone's share of ink: the darkness at texel centres (what one texel per pixel shows), measured at
+    `points` seeded random places in the tile.
+    """
+    x, h = _positions_heights(level)
+    p = np.random.default_rng(seed).random((points, 2)) * level.shape[1] - 0.5
+    taps = _taps(x, h, p)
+    out = np.full(samples, 0.5, np.float32)
+    for k, d in enumerate(np.linspace(0.0, 1.0, samples, dtype=np.float32)):
+        share = float(np.clip((h * (x <= d)).sum(axis=-1), 0.0, 1.0).mean())
+        if 0.0 < share < 1.0:
+            out[k] = np.quantile(_tap_ink(taps, d), 1.0 - share)
+    return np.clip(out, 0.05, 0.95)
+
+
+def magnified_ink(level: np.ndarray, tone: float, points: np.ndarray) -> np.ndarray:
+    """(n,) ink the threshold shader blends at (n, 2) points (x, y in texels, 0 at the first texel's
+    centre) where the level is magnified: four bilinear lookups EDGE_TAP texels apart, diagonally,
+    each compared with the tone and clamped, averaged.  Before the edge level cuts it.
+    """
+    x, h = _positions_heights(level)
+    return _tap_ink(_taps(x, h, np.asarray(points, np.float64)), tone)
+
+
+def _taps(x: np.ndarray, h: np.ndarray, p: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    return [_bilinear(x, h, p + np.array(o) * EDGE_TAP) for o in ((1, 1), (-1, -1), (1, -1), (-1, 1))]
+
+
+def _tap_ink(taps: list[tuple[np.ndarray, np.ndarray]], tone: float) -> np.ndarray:
+    return sum(np.clip((hb * (xb <= tone)).sum(axis=-1), 0.0, 1.0) for xb, hb in taps) / len(taps)
+
+
+def _bilinear(x: np.ndarray, h: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and heights blended as the GPU filters them at (n, 2) texel-centre points (x, y), wrapped."""
+    s = x.shape[0]
+    i0 = np.floor(p).astype(np.int64)
+    f = (p - i0).astype(np.float32)
+    i0 %= s
+    i1 = (i0 + 1) % s
+    fx, fy = f[:, :1], f[:, 1:]
+    out = []
+    for a in (x, h):
+        top = a[i0[:, 1], i0[:, 0]] * (1 - fx) + a[i0[:, 1], i1[:, 0]] * fx
+        bottom = a[i1[:, 1], i0[:, 0]] * (1 - fx) + a[i1[:, 1], i1[:, 0]] * fx
+        out.append(top * (1 - fy) + bottom * fy)
+    return out[0], out[1]
+
+
 def evaluate_thresholds(level: np.ndarray, tone: float | np.ndarray) -> np.ndarray:
     """Darkness the threshold shader computes at texel centres: sum of heights whose position <= tone.
 
     `tone` is a scalar or an (s, s) array (per-pixel tone, as with a modulation texture).
     """
-    x = np.concatenate([level[0], level[1][..., :3]], axis=-1).astype(np.float32) / 255.0
-    h = np.concatenate([level[2], level[3][..., :3]], axis=-1).astype(np.float32) / 255.0
+    x, h = _positions_heights(level)
     d = np.asarray(tone, np.float32)[..., None] if np.ndim(tone) else np.float32(tone)
     return (h * (d >= x)).sum(axis=-1)
 

@@ -111,10 +111,12 @@ def thresholds(
         return pack.thresholds(tam, seed=seed, bins=bins, power=power)
     path = Path(folder) / f"thresholds-{_key('thresholds', tam, (int(seed), int(bins), float(power)))}.npz"
     arrays = _load(path) if path.exists() else None
-    if arrays is not None and _levels_fit(arrays, tam, (4, 4)) and "bin_edges" in arrays:
-        return pack.ThresholdPack([arrays[f"level{i}"] for i in range(len(tam.sizes))], arrays["bin_edges"])
+    if arrays is not None and _levels_fit(arrays, tam, (4, 4)) and {"bin_edges", "edge_ink"} <= set(arrays):
+        levels = [arrays[f"level{i}"] for i in range(len(tam.sizes))]
+        return pack.ThresholdPack(levels, arrays["bin_edges"], arrays["edge_ink"])
     tp = pack.thresholds(tam, seed=seed, bins=bins, power=power)
-    _save(path, {**{f"level{i}": a for i, a in enumerate(tp.levels)}, "bin_edges": tp.bin_edges})
+    stored = {f"level{i}": a for i, a in enumerate(tp.levels)}
+    _save(path, {**stored, "bin_edges": tp.bin_edges, "edge_ink": tp.edge_ink})
     return tp
 
 

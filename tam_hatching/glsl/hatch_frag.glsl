@@ -138,7 +138,9 @@ vec3 hatch_at(vec2 st, vec2 dx, vec2 dy)
   float major = max(lx, ly), minor = min(lx, ly);
   int n = int(clamp(floor(major / max(minor, 1e-12)), 1.0, float(MAX_ANISO)));
   float f;
-  int l0 = level_of(major / float(n) * obj.level_size_a.x, f);
+  float rho = major / float(n) * obj.level_size_a.x;
+  g_mag = exp2(max(-(log2(max(rho, 1e-12)) + obj.options.z), 0.0));
+  int l0 = level_of(rho, f);
   vec2 c0, c1, c2;
   vec3 e;
   int m = tile_cells(st, c0, c1, c2, e);

@@ -1,6 +1,7 @@
 /* Scene lights -> tone.  Mirrors scene_tone.py (the numpy reference); keep the two in step. */
 
 float g_dark; /* darkness of the current fragment, set by main() before the scheme samples */
+float g_mag;  /* screen pixels per texel of the finest level, at least 1 (> 1: magnified), set by hatch_at */
 
 vec3 view_vector(vec3 P)
 {

@@ -111,6 +111,7 @@ class TamTextures:
     textures: list[Any]  # one per level
     is_color: bool = False
     lut: Any = None  # VOLUME: (LUT_SIZE x L) R32F darkness -> r
+    edge: Any = None  # THRESHOLD: (EDGE_SAMPLES x 1) R32F darkness -> edge ink (pack.edge_ink)
     six_tones: np.ndarray | None = None  # BLEND6
     gpu_bytes: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
@@ -120,6 +121,8 @@ class TamTextures:
             shader.uniform_sampler(f"tam{i}", tex)
         if self.lut is not None:
             shader.uniform_sampler("tone_lut", self.lut)
+        if self.edge is not None:
+            shader.uniform_sampler("edge_ink", self.edge)
 
 
 def _texture(arr: np.ndarray, fmt: str, kind: str) -> Any:
@@ -181,7 +184,14 @@ def build_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -
         tp = pack_cache.thresholds(tam, seed=seed, folder=_pack_folder())
         arrays = threshold_arrays(tp)
         texs = [_texture(a, "RGBA8", "ARRAY") for a in arrays]
-        return TamTextures("THRESHOLD", tuple(tam.sizes), texs, gpu_bytes=sum(a.size for a in arrays))
+        edge = np.asarray(tp.edge_ink, np.float32)[None, :]
+        return TamTextures(
+            "THRESHOLD",
+            tuple(tam.sizes),
+            texs,
+            edge=_texture(edge, "R32F", "2D"),
+            gpu_bytes=sum(a.size for a in arrays) + edge.size * 4,
+        )
     if scheme == "BLEND6":
         sp = pack_cache.six_tone(tam, folder=_pack_folder())
         arrays = six_arrays(sp)

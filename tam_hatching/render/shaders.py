@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from ..core import display_curve
+from ..core import display_curve, pack
 
 GLSL_DIR = Path(__file__).parents[1] / "glsl"
 SCHEMES = ("VOLUME", "THRESHOLD", "BLEND6")
@@ -279,6 +279,10 @@ def _hatch_info(
         info.define("OPAQUE", "1")
     if scheme == "VOLUME":
         info.sampler(n_levels + 4, "FLOAT_2D", "tone_lut")
+    if scheme == "THRESHOLD":
+        info.define("EDGE_SAMPLES", str(pack.EDGE_SAMPLES))
+        info.define("EDGE_TAP", f"{pack.EDGE_TAP:.3f}")
+        info.sampler(n_levels + 4, "FLOAT_2D", "edge_ink")
     _surface_constants(info)
     info.push_constant("FLOAT", "holdout")
 

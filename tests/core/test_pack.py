@@ -85,6 +85,27 @@ def test_threshold_evaluator_is_exact_at_the_ends():
         np.testing.assert_allclose(pack.evaluate_thresholds(tp.levels[lv], 1.0), darkest, atol=1e-6)
 
 
+@pytest.mark.parametrize("style", ["hatch", "stipple"])
+def test_magnified_strokes_cut_at_the_edge_ink_keep_their_tone_and_lose_their_grey(style):
+    """Magnified 4x (a pixel grid finer than the texels, unlike the random places edge_ink is measured
+    at), the ink past the edge level covers each tone's share; the blend itself is mostly grey.
+    """
+    tam = sample(style, tones=32)
+    tp = pack.thresholds(tam)
+    level = tp.levels[0]
+    s = level.shape[1]
+    g = (np.arange(4 * s) + 0.5) / 4 - 0.5
+    points = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+    for tone in (0.1, 0.3, 0.5, 0.7):
+        share = np.clip(pack.evaluate_thresholds(level, tone), 0, 1).mean()
+        blend = pack.magnified_ink(level, tone, points)
+        edge = np.interp(tone, np.linspace(0, 1, len(tp.edge_ink)), tp.edge_ink)
+        assert 0.3 < edge < 0.8
+        assert abs((blend > edge).mean() - share) < 0.006, tone  # 0.003 at most measured
+        inked = blend > 0.15
+        assert ((blend < 0.85) & inked).sum() > 0.5 * inked.sum()  # what a plain magnified lookup shows
+
+
 @pytest.mark.parametrize("style", ["hatch", "stipple", "chalk"])
 def test_threshold_reconstruction_error_is_bounded(style):
     tam = sample(style)

@@ -18,7 +18,8 @@ def tam() -> Tam:
 
 
 def _same_thresholds(a: pack.ThresholdPack, b: pack.ThresholdPack) -> bool:
-    return np.array_equal(a.bin_edges, b.bin_edges) and all(
+    same = np.array_equal(a.bin_edges, b.bin_edges) and np.array_equal(a.edge_ink, b.edge_ink)
+    return same and all(
         x.dtype == y.dtype and np.array_equal(x, y) for x, y in zip(a.levels, b.levels, strict=True)
     )
 
@@ -32,7 +33,12 @@ def test_thresholds_come_from_the_file_with_the_bytes_of_packing(tam, tmp_path):
     # Read back, not packed again: a file with other (well-formed) contents is what comes back.
     marked = [lv.copy() for lv in fresh.levels]
     marked[0][0, 0, 0, 0] ^= 0xFF
-    np.savez(files[0], **{f"level{i}": a for i, a in enumerate(marked)}, bin_edges=fresh.bin_edges)
+    np.savez(
+        files[0],
+        **{f"level{i}": a for i, a in enumerate(marked)},
+        bin_edges=fresh.bin_edges,
+        edge_ink=fresh.edge_ink,
+    )
     again = pack_cache.thresholds(tam, seed=5, folder=tmp_path)
     assert np.array_equal(again.levels[0], marked[0])
 
@@ -56,7 +62,9 @@ def test_a_damaged_or_mismatched_file_is_packed_again(tam, tmp_path):
     (path,) = tmp_path.glob("thresholds-*.npz")
     path.write_bytes(path.read_bytes()[:100])  # truncated
     assert _same_thresholds(pack_cache.thresholds(tam, seed=5, folder=tmp_path), fresh)
-    np.savez(path, level0=np.zeros((4, 8, 8, 4), np.uint8), bin_edges=fresh.bin_edges)  # wrong shapes
+    np.savez(
+        path, level0=np.zeros((4, 8, 8, 4), np.uint8), bin_edges=fresh.bin_edges, edge_ink=fresh.edge_ink
+    )  # wrong shapes
     assert _same_thresholds(pack_cache.thresholds(tam, seed=5, folder=tmp_path), fresh)
     assert _same_thresholds(pack_cache.thresholds(tam, seed=5, folder=tmp_path), fresh)  # rewritten
 

@@ -11,7 +11,12 @@ measured with strokes that have cores (2.4 texels), as well.
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
+from PIL import Image
+
+from helpers.render_scene import SCENE_PRELUDE, darkness, tam_file
+from tam_hatching.core import measure
 
 pytestmark = pytest.mark.blender
 
@@ -89,3 +94,45 @@ def test_threshold_strokes_are_crisp_and_the_six_tone_blend_greys_them(bpy_run, 
     # The six-tone blend greys whole strokes that the threshold scheme draws solid, where strokes have
     # cores to grey: 1.18x here (with the default 1.2-texel strokes edges dominate both: 1.03x).
     assert share["wide BLEND6"] >= 1.15 * share["wide THRESHOLD"]
+
+
+CLOSE_UP = (
+    SCENE_PRELUDE
+    + r"""
+out, tam = sys.argv[1], load_tam(sys.argv[2])
+setup_render(res=256)
+add_camera(ortho=2.0)
+add_sun(theta=math.acos(0.5))  # darkness 0.5
+plane = add_plane(size=2.0, tam=tam)
+res = {}
+# The plane's UVs span 1 / stroke_scale tiles of 128 texels over 256 pixels: 1, 2 and 4 pixels per texel.
+for scale, mag in ((2.0, 1), (1.0, 2), (0.5, 4)):
+    plane.tam_hatching.stroke_scale = scale
+    for scheme in ("VOLUME", "THRESHOLD", "BLEND6"):
+        plane.tam_hatching.scheme = scheme
+        res[f"{scheme} {mag}"] = render_png(f"{out}/{scheme}_{mag}.png")
+emit(res)
+"""
+)
+
+
+def test_magnified_threshold_strokes_are_solid_ink_with_pixel_wide_edges(bpy_run, tmp_path, tmp_path_factory):
+    """Close up, where a texel covers several pixels, the GPU's bilinear blend of a 1.2-texel stroke is a
+    grey ramp: the volume and the six-tone blend show it (Figure 4's grey strokes); the threshold scheme
+    cuts it at the edge level that keeps the tone (pack.edge_ink), leaving grey only at the edges.
+    """
+    paths = bpy_run(CLOSE_UP, args=[str(tmp_path), str(tam_file(tmp_path_factory))]).result
+    share = {k: measure.mid_grey_share(np.asarray(Image.open(p).convert("L"))) for k, p in paths.items()}
+    dark = {k: float(darkness(p).mean()) for k, p in paths.items()}
+    print({k: round(v, 3) for k, v in share.items()}, {k: round(v, 4) for k, v in dark.items()})
+    # One texel per pixel: nothing to cut, the thresholds show the TAM's own anti-aliasing, as the volume.
+    assert abs(share["THRESHOLD 1"] - share["VOLUME 1"]) < 0.03
+    for mag in (2, 4):
+        thr = share[f"THRESHOLD {mag}"]
+        assert thr <= 0.35  # 0.79 before strokes were cut (as the volume's)
+        assert share[f"BLEND6 {mag}"] >= 1.5 * thr
+        assert share[f"VOLUME {mag}"] >= 1.5 * thr
+        # The cut keeps the tone: against the same render one texel per pixel, and the volume's.
+        assert abs(dark[f"THRESHOLD {mag}"] - dark["THRESHOLD 1"]) < 0.02
+        assert abs(dark[f"THRESHOLD {mag}"] - dark[f"VOLUME {mag}"]) < 0.02
+    assert share["THRESHOLD 4"] < share["THRESHOLD 2"]  # the edges stay a pixel wide as strokes widen
