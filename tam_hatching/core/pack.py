@@ -22,9 +22,10 @@ LAYOUTS = ("full", "paper")
 MAX_BINS = 7
 BIN_POWER = 1.5  # > 1: bins narrow toward the dark end, where strokes crowd
 _FILL_ROUNDS = 4  # texels an empty bin's position is borrowed across
-EDGE_SAMPLES = 33  # darkness samples of a threshold pack's edge ink (0, 1/32, ..., 1)
-EDGE_POINTS = 1 << 16  # blend samples per darkness the edge ink is measured on
-EDGE_TAP = 0.35  # texels: the offset of the four taps a magnified threshold lookup averages
+EDGE_SAMPLES = 65  # darkness samples of the lookup tones of magnified strokes (0, 1/64, ..., 1)
+EDGE_POINTS = 1 << 14  # places in the tile those tones are measured at
+EDGE_TAP = 0.35  # texels: the offset of the four taps a magnified lookup averages
+EDGE_INK = 0.5  # the blend of the taps is cut to solid ink from this level
 
 
 def grey_stack(tam: Tam, level: int) -> np.ndarray:
@@ -90,7 +91,7 @@ def volume(tam: Tam, layout: str = "full") -> VolumePack:
 class ThresholdPack:
     levels: list[np.ndarray]  # per level (4, s, s, 4) uint8: x0-3 | x4-6, modulation | h0-3 | h4-6, splotch
     bin_edges: np.ndarray  # (bins + 1,) darkness
-    edge_ink: np.ndarray  # (EDGE_SAMPLES,) float32: see edge_ink
+    edge_tones: np.ndarray  # (EDGE_SAMPLES,) float32: see edge_tones
 
     @property
     def gpu_bytes(self) -> int:
@@ -157,7 +158,7 @@ def thresholds(tam: Tam, seed: int = 0, bins: int = MAX_BINS, power: float = BIN
             ]
         )
         levels.append(tex)
-    return ThresholdPack(levels, edges, edge_ink(levels[0], seed))
+    return ThresholdPack(levels, edges, edge_tones(levels[0], seed))
 
 
 def _fill_empty_positions(x: np.ndarray, valid: np.ndarray, edges: np.ndarray) -> np.ndarray:
@@ -193,27 +194,78 @@ def _positions_heights(level: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return x, h
 
 
-def edge_ink(
+def edge_tones(
     level: np.ndarray, seed: int = 0, samples: int = EDGE_SAMPLES, points: int = EDGE_POINTS
 ) -> np.ndarray:
-    """(samples,) float32: for darkness d = k / (samples - 1), the ink level at which the finest level's
-    strokes get their edge when it is magnified (texels larger than pixels).
+    """(samples,) float32: for darkness d = k / (samples - 1), the darkness a threshold pack's finest level
+    is looked up at when it is magnified (texels larger than pixels), so that its strokes, cut at EDGE_INK,
+    cover d's share of the tile (what one texel per pixel shows at d).
 
     Magnified, the GPU's bilinear blend of a thin stroke's texels is a soft grey ramp several pixels wide:
-    the shader draws ink solid where the blend (`magnified_ink`) passes this level, with a ramp of about
-    a pixel (the outline of the stroke, as a pen line has).  The level is the blend's quantile that keeps
-    each tone's share of ink: the darkness at texel centres (what one texel per pixel shows), measured at
-    `points` seeded random places in the tile.
+    the shader draws ink solid where the blend (`magnified_ink`) passes EDGE_INK, with a ramp of about a
+    pixel (the outline of the stroke, as a pen line has).  Cut so, sparse strokes lose a little ink and
+    dense ones close their gaps; looking up a slightly different tone puts it right.  A fixed cut and a
+    lookup tone that rises with d keep ink rising with darkness, pixel by pixel, as the TAM does.
+    Measured at `points` seeded random places in the tile.
     """
     x, h = _positions_heights(level)
-    p = np.random.default_rng(seed).random((points, 2)) * level.shape[1] - 0.5
-    taps = _taps(x, h, p)
-    out = np.full(samples, 0.5, np.float32)
-    for k, d in enumerate(np.linspace(0.0, 1.0, samples, dtype=np.float32)):
-        share = float(np.clip((h * (x <= d)).sum(axis=-1), 0.0, 1.0).mean())
-        if 0.0 < share < 1.0:
-            out[k] = np.quantile(_tap_ink(taps, d), 1.0 - share)
-    return np.clip(out, 0.05, 0.95)
+    # A texel's heights add up to its darkest darkness, at most 1, so no sum below is clamped: a point's
+    # blend rises step by step through its taps' transitions, and passes EDGE_INK at one of them.
+    taps = [(_bilinear(x, q), _bilinear(h, q) / 4.0) for q in _tap_points(level.shape[1], seed, points)]
+    xs = np.concatenate([t[0] for t in taps], axis=1)
+    order = np.argsort(xs, axis=1)
+    xs = np.take_along_axis(xs, order, axis=1)
+    rise = np.cumsum(np.take_along_axis(np.concatenate([t[1] for t in taps], axis=1), order, axis=1), axis=1)
+    passes = rise[:, -1] > EDGE_INK
+    at = np.take_along_axis(xs, np.argmax(rise > EDGE_INK, axis=1)[:, None], axis=1)[passes, 0]
+    cut = np.cumsum(np.bincount(_first_level(at), minlength=256)) / len(xs)
+    share = np.cumsum(np.bincount(_first_level(x).ravel(), h.ravel(), 256)) / (x.shape[0] * x.shape[1])
+    return _matching_tones(np.arange(256) / 255.0, cut, share, samples)
+
+
+def volume_edge_tones(
+    light: np.ndarray,
+    tones: np.ndarray,
+    seed: int = 0,
+    samples: int = EDGE_SAMPLES,
+    points: int = EDGE_POINTS,
+) -> np.ndarray:
+    """As `edge_tones`, for a volume's finest level: (T, s, s) uint8 lightness slices at measured darkness
+    `tones`, blended along the tone axis as the shader's tone LUT does (blank paper at darkness 0).
+    """
+    dark = 1.0 - np.moveaxis(light, 0, -1).astype(np.float32) / 255.0  # (s, s, T)
+    blend = np.mean([_bilinear(dark, q) for q in _tap_points(light.shape[1], seed, points)], axis=0)
+    blend = np.concatenate([np.zeros((len(blend), 1), np.float32), blend], axis=1)  # the paper slice
+    knots = (
+        np.concatenate([[0.0], np.maximum.accumulate(np.clip(tones, 0.0, 1.0))])
+        + np.arange(len(tones) + 1) * 1e-9
+    )
+    grid = np.linspace(0.0, 1.0, 257)
+    pos = np.interp(grid, knots, np.arange(len(knots)))
+    j = np.minimum(pos.astype(np.int64), len(knots) - 2)
+    w = (pos - j).astype(np.float32)
+    cut = np.array(
+        [
+            ((1 - wk) * blend[:, jk] + wk * blend[:, jk + 1] > EDGE_INK).mean()
+            for jk, wk in zip(j, w, strict=True)
+        ]
+    )
+    share = np.interp(grid, knots, np.concatenate([[0.0], dark.mean(axis=(0, 1))]))
+    return _matching_tones(grid, cut, share, samples)
+
+
+def _first_level(x: np.ndarray) -> np.ndarray:
+    """The first of the darknesses 0, 1/255, ... 1 at which a transition at x has happened (x <= it)."""
+    return np.clip(np.ceil(x * 255.0 - 1e-3), 0, 255).astype(np.int64)
+
+
+def _matching_tones(grid: np.ndarray, cut: np.ndarray, share: np.ndarray, samples: int) -> np.ndarray:
+    """For d = k / (samples - 1): the lookup darkness on `grid` whose cut share (rising with it) equals
+    the share at d.
+    """
+    target = np.interp(np.linspace(0.0, 1.0, samples), grid, share)
+    rising = np.maximum.accumulate(cut) + np.arange(len(cut)) * 1e-9
+    return np.clip(np.interp(target, rising, grid), 0.0, 1.0).astype(np.float32)
 
 
 def magnified_ink(level: np.ndarray, tone: float, points: np.ndarray) -> np.ndarray:
@@ -222,31 +274,36 @@ def magnified_ink(level: np.ndarray, tone: float, points: np.ndarray) -> np.ndar
     each compared with the tone and clamped, averaged.  Before the edge level cuts it.
     """
     x, h = _positions_heights(level)
-    return _tap_ink(_taps(x, h, np.asarray(points, np.float64)), tone)
+    p = np.asarray(points, np.float64)
+    return _tap_ink([(_bilinear(x, p + o), _bilinear(h, p + o)) for o in _TAP_OFFSETS], tone)
 
 
-def _taps(x: np.ndarray, h: np.ndarray, p: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-    return [_bilinear(x, h, p + np.array(o) * EDGE_TAP) for o in ((1, 1), (-1, -1), (1, -1), (-1, 1))]
+_TAP_OFFSETS = [np.array(o) * EDGE_TAP for o in ((1, 1), (-1, -1), (1, -1), (-1, 1))]
+
+
+def _tap_points(size: int, seed: int, points: int) -> list[np.ndarray]:
+    """The four taps' (points, 2) texel coordinates around seeded random places in a size^2 tile."""
+    p = np.random.default_rng(seed).random((points, 2)) * size - 0.5  # texel-centre coordinates (the GPU's)
+    return [p + o for o in _TAP_OFFSETS]
 
 
 def _tap_ink(taps: list[tuple[np.ndarray, np.ndarray]], tone: float) -> np.ndarray:
     return sum(np.clip((hb * (xb <= tone)).sum(axis=-1), 0.0, 1.0) for xb, hb in taps) / len(taps)
 
 
-def _bilinear(x: np.ndarray, h: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Positions and heights blended as the GPU filters them at (n, 2) texel-centre points (x, y), wrapped."""
-    s = x.shape[0]
+def _bilinear(a: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """(n, C) values of an (s, s, C) tile blended as the GPU filters it at (n, 2) texel-centre points
+    (x, y), wrapped.
+    """
+    s = a.shape[0]
     i0 = np.floor(p).astype(np.int64)
     f = (p - i0).astype(np.float32)
     i0 %= s
     i1 = (i0 + 1) % s
     fx, fy = f[:, :1], f[:, 1:]
-    out = []
-    for a in (x, h):
-        top = a[i0[:, 1], i0[:, 0]] * (1 - fx) + a[i0[:, 1], i1[:, 0]] * fx
-        bottom = a[i1[:, 1], i0[:, 0]] * (1 - fx) + a[i1[:, 1], i1[:, 0]] * fx
-        out.append(top * (1 - fy) + bottom * fy)
-    return out[0], out[1]
+    top = a[i0[:, 1], i0[:, 0]] * (1 - fx) + a[i0[:, 1], i1[:, 0]] * fx
+    bottom = a[i1[:, 1], i0[:, 0]] * (1 - fx) + a[i1[:, 1], i1[:, 0]] * fx
+    return top * (1 - fy) + bottom * fy
 
 
 def evaluate_thresholds(level: np.ndarray, tone: float | np.ndarray) -> np.ndarray:

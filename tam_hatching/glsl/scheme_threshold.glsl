@@ -3,15 +3,6 @@
  * splotch mask).  Ink at darkness d = sum_i h_i * step(x_i, d).  The thresholds are interpolated
  * (bilinearly) before the comparison, which is what keeps strokes crisp. */
 
-/* Across a stroke's edge the four-tap blend rises about 0.4 to 0.5 ink per texel (the default hatch TAM,
- * tones 0.2-0.5): this factor times the pixels per texel makes its ramp about a pixel, as wide as a
- * box-filtered edge's. */
-#define EDGE_SHARPNESS 2.5
-/* In the darkest tones the paper left is specks between overlapping strokes, mostly grey blend: cut to
- * ink or paper they turn blotchy, so crisp edges fade out over these darknesses. */
-#define EDGE_DARK_FROM 0.75
-#define EDGE_DARK_TO 0.9
-
 float ink_at(int l, vec2 t, float d)
 {
   vec2 p = tile_coord(l, t);
@@ -24,19 +15,15 @@ float ink_at(int l, vec2 t, float d)
 
 vec3 scheme_level(int l, vec2 t)
 {
-  float d = g_dark;
-  if (l > 0 || g_mag <= 1.0 || d >= EDGE_DARK_TO) {
-    return vec3(1.0 - ink_at(l, t, d));
-  }
-  /* Magnified, the bilinear blend of a thin stroke's texels is a grey ramp as wide as a texel, beaded
-   * where the stroke crosses texel corners.  Four taps EDGE_TAP texels apart even out the beads; ink is
-   * drawn solid past the edge level (pack.edge_ink: where those taps keep the tone's share of ink) with
-   * a ramp of about a pixel.  Both fade in from one texel per pixel (the plain lookup) to two. */
-  float s = clamp(log2(g_mag), 0.0, 1.0) * (1.0 - smoothstep(EDGE_DARK_FROM, EDGE_DARK_TO, d));
-  vec2 o = vec2(EDGE_TAP * s / obj.level_size_a.x);
+  return vec3(1.0 - ink_at(l, t, g_dark));
+}
+
+/* The finest level magnified, its strokes cut to `s` (lib_edge.glsl). */
+vec3 scheme_close(vec2 t, float s)
+{
+  float d = edge_tone(g_dark, s);
+  vec2 o = edge_offset(s);
   float ink = 0.25 * (ink_at(0, t + o, d) + ink_at(0, t - o, d) + ink_at(0, t + vec2(o.x, -o.y), d) +
                       ink_at(0, t + vec2(-o.x, o.y), d));
-  float e = textureLod(edge_ink, vec2((d * float(EDGE_SAMPLES - 1) + 0.5) / float(EDGE_SAMPLES), 0.5), 0.0).r;
-  float crisp = clamp((ink - e) * (EDGE_SHARPNESS * g_mag) + 0.5, 0.0, 1.0);
-  return vec3(1.0 - mix(ink, crisp, s));
+  return vec3(1.0 - edge_cut(ink, s));
 }

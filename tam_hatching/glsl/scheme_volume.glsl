@@ -3,11 +3,31 @@
  * through the level's slice tones, so r hits slice centres exactly at their tones: that is the paper's
  * border-interpolation correction (pure paper at darkness 0, the darkest slice at darkness 1). */
 
+float volume_r(int l, float d)
+{
+  return textureLod(tone_lut, vec2((d * float(LUT_SIZE - 1) + 0.5) / float(LUT_SIZE),
+                                   (float(l) + 0.5) / float(N_LEVELS)), 0.0).r;
+}
+
 vec3 scheme_level(int l, vec2 t)
 {
-  vec2 p = tile_coord(l, t);
-  float r = textureLod(tone_lut, vec2((g_dark * float(LUT_SIZE - 1) + 0.5) / float(LUT_SIZE),
-                                      (float(l) + 0.5) / float(N_LEVELS)), 0.0).r;
-  vec3 c = fetch_level(l, vec3(p, r)).rgb;
+  vec3 c = fetch_level(l, vec3(tile_coord(l, t), volume_r(l, g_dark))).rgb;
   return obj.options.w > 0.5 ? c : c.rrr;
+}
+
+/* The finest level magnified, its strokes cut to `s` (lib_edge.glsl). */
+vec3 scheme_close(vec2 t, float s)
+{
+  bool color = obj.options.w > 0.5;
+  float r = volume_r(0, edge_tone(g_dark, s));
+  vec2 o = edge_offset(s);
+  vec3 c = 0.25 * (fetch_level(0, vec3(tile_coord(0, t + o), r)).rgb +
+                   fetch_level(0, vec3(tile_coord(0, t - o), r)).rgb +
+                   fetch_level(0, vec3(tile_coord(0, t + vec2(o.x, -o.y)), r)).rgb +
+                   fetch_level(0, vec3(tile_coord(0, t + vec2(-o.x, o.y)), r)).rgb);
+  /* Colour TAMs: the cut sets how much ink (by luma), the blend its colour. */
+  float ink = 1.0 - (color ? dot(c, vec3(0.2126, 0.7152, 0.0722)) : c.r);
+  float cut = edge_cut(ink, s);
+  c = ink > 1e-4 ? clamp(vec3(1.0) - (vec3(1.0) - c) * (cut / ink), 0.0, 1.0) : c;
+  return color ? c : c.rrr;
 }

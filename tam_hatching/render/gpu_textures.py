@@ -111,7 +111,7 @@ class TamTextures:
     textures: list[Any]  # one per level
     is_color: bool = False
     lut: Any = None  # VOLUME: (LUT_SIZE x L) R32F darkness -> r
-    edge: Any = None  # THRESHOLD: (EDGE_SAMPLES x 1) R32F darkness -> edge ink (pack.edge_ink)
+    edge: Any = None  # VOLUME, THRESHOLD: EDGE_SAMPLES x 1 R32F, the lookup tones of magnified strokes
     six_tones: np.ndarray | None = None  # BLEND6
     gpu_bytes: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
@@ -122,7 +122,7 @@ class TamTextures:
         if self.lut is not None:
             shader.uniform_sampler("tone_lut", self.lut)
         if self.edge is not None:
-            shader.uniform_sampler("edge_ink", self.edge)
+            shader.uniform_sampler("edge_tones", self.edge)
 
 
 def _texture(arr: np.ndarray, fmt: str, kind: str) -> Any:
@@ -171,20 +171,25 @@ def build_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -
             else:
                 texs.append(_texture(a[..., 0], "R8", "3D"))
                 nbytes += a[..., 0].size
-        lut = tone_lut(volume_tones(vp))
+        slice_tones = volume_tones(vp)
+        lut = tone_lut(slice_tones)
+        finest = vp.levels[0]
+        light = finest[..., 0] if not color else np.rint(finest.astype(np.float64) @ LUMA).astype(np.uint8)
+        edge = pack.volume_edge_tones(light, slice_tones[0])[None, :]
         return TamTextures(
             "VOLUME",
             tuple(tam.sizes),
             texs,
             is_color=color,
             lut=_texture(lut, "R32F", "2D"),
-            gpu_bytes=nbytes + lut.size * 4,
+            edge=_texture(edge, "R32F", "2D"),
+            gpu_bytes=nbytes + (lut.size + edge.size) * 4,
         )
     if scheme == "THRESHOLD":
         tp = pack_cache.thresholds(tam, seed=seed, folder=_pack_folder())
         arrays = threshold_arrays(tp)
         texs = [_texture(a, "RGBA8", "ARRAY") for a in arrays]
-        edge = np.asarray(tp.edge_ink, np.float32)[None, :]
+        edge = np.asarray(tp.edge_tones, np.float32)[None, :]
         return TamTextures(
             "THRESHOLD",
             tuple(tam.sizes),

@@ -277,18 +277,28 @@ def _hatch_info(
         info.define("MODULATION", "1")
     if opaque:
         info.define("OPAQUE", "1")
+    if scheme != "BLEND6":
+        info.define("EDGE_TAP", f"{pack.EDGE_TAP:.3f}")
+        info.define("EDGE_INK", f"{pack.EDGE_INK:.3f}")
+        info.define("EDGE_SAMPLES", str(pack.EDGE_SAMPLES))
     if scheme == "VOLUME":
         info.sampler(n_levels + 4, "FLOAT_2D", "tone_lut")
+        info.sampler(n_levels + 5, "FLOAT_2D", "edge_tones")
     if scheme == "THRESHOLD":
-        info.define("EDGE_SAMPLES", str(pack.EDGE_SAMPLES))
-        info.define("EDGE_TAP", f"{pack.EDGE_TAP:.3f}")
-        info.sampler(n_levels + 4, "FLOAT_2D", "edge_ink")
+        info.sampler(n_levels + 4, "FLOAT_2D", "edge_tones")
     _surface_constants(info)
     info.push_constant("FLOAT", "holdout")
 
     lib = glsl("lib_tone.glsl")
     info.vertex_source("\n".join((glsl("lib_position.glsl"), lib, glsl("hatch_vert.glsl"))))
-    frag = (lib, glsl("lib_surface.glsl"), glsl(f"scheme_{scheme.lower()}.glsl"), glsl("hatch_frag.glsl"))
+    edge = glsl("lib_edge.glsl") if scheme != "BLEND6" else ""  # the six-tone blend shows strokes grey
+    frag = (
+        lib,
+        glsl("lib_surface.glsl"),
+        edge,
+        glsl(f"scheme_{scheme.lower()}.glsl"),
+        glsl("hatch_frag.glsl"),
+    )
     info.fragment_source("\n".join(frag))
     return info
 

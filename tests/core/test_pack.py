@@ -86,24 +86,31 @@ def test_threshold_evaluator_is_exact_at_the_ends():
 
 
 @pytest.mark.parametrize("style", ["hatch", "stipple"])
-def test_magnified_strokes_cut_at_the_edge_ink_keep_their_tone_and_lose_their_grey(style):
-    """Magnified 4x (a pixel grid finer than the texels, unlike the random places edge_ink is measured
-    at), the ink past the edge level covers each tone's share; the blend itself is mostly grey.
+def test_magnified_strokes_cut_at_their_lookup_tone_keep_the_tone_and_lose_their_grey(style):
+    """Magnified 4x (a pixel grid finer than the texels, unlike the random places the lookup tones are
+    measured at), the taps' blend looked up at edge_tones(d) and cut at EDGE_INK covers d's share;
+    the plain blend is mostly grey.  The lookup tone rises with d, so ink still grows with darkness.
     """
     tam = sample(style, tones=32)
     tp = pack.thresholds(tam)
-    level = tp.levels[0]
+    level, lookup = tp.levels[0], tp.edge_tones
+    assert lookup[0] == 0 and (np.diff(lookup) >= 0).all()
     s = level.shape[1]
     g = (np.arange(4 * s) + 0.5) / 4 - 0.5
     points = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
-    for tone in (0.1, 0.3, 0.5, 0.7):
+    errors = []
+    for tone in np.linspace(0.05, 0.95, 37):
         share = np.clip(pack.evaluate_thresholds(level, tone), 0, 1).mean()
-        blend = pack.magnified_ink(level, tone, points)
-        edge = np.interp(tone, np.linspace(0, 1, len(tp.edge_ink)), tp.edge_ink)
-        assert 0.3 < edge < 0.8
-        assert abs((blend > edge).mean() - share) < 0.006, tone  # 0.003 at most measured
-        inked = blend > 0.15
-        assert ((blend < 0.85) & inked).sum() > 0.5 * inked.sum()  # what a plain magnified lookup shows
+        at = float(np.interp(tone, np.linspace(0, 1, len(lookup)), lookup))
+        errors.append((pack.magnified_ink(level, at, points) > pack.EDGE_INK).mean() - share)
+        if tone < 0.8:
+            blend = pack.magnified_ink(level, tone, points)
+            inked = blend > 0.15
+            assert ((blend < 0.85) & inked).sum() > 0.5 * inked.sum()  # what a plain magnified lookup shows
+    # Both sides step from column to column, at different tones: each within a column step (1/32), on
+    # average far less (measured: 0.010 mean, 0.028 at most, -0.004 overall for both styles).
+    err = np.asarray(errors)
+    assert np.abs(err).max() < 1 / 32 and np.abs(err).mean() < 0.015 and abs(err.mean()) < 0.008
 
 
 @pytest.mark.parametrize("style", ["hatch", "stipple", "chalk"])

@@ -18,7 +18,7 @@ def tam() -> Tam:
 
 
 def _same_thresholds(a: pack.ThresholdPack, b: pack.ThresholdPack) -> bool:
-    same = np.array_equal(a.bin_edges, b.bin_edges) and np.array_equal(a.edge_ink, b.edge_ink)
+    same = np.array_equal(a.bin_edges, b.bin_edges) and np.array_equal(a.edge_tones, b.edge_tones)
     return same and all(
         x.dtype == y.dtype and np.array_equal(x, y) for x, y in zip(a.levels, b.levels, strict=True)
     )
@@ -37,7 +37,7 @@ def test_thresholds_come_from_the_file_with_the_bytes_of_packing(tam, tmp_path):
         files[0],
         **{f"level{i}": a for i, a in enumerate(marked)},
         bin_edges=fresh.bin_edges,
-        edge_ink=fresh.edge_ink,
+        edge_tones=fresh.edge_tones,
     )
     again = pack_cache.thresholds(tam, seed=5, folder=tmp_path)
     assert np.array_equal(again.levels[0], marked[0])
@@ -63,7 +63,7 @@ def test_a_damaged_or_mismatched_file_is_packed_again(tam, tmp_path):
     path.write_bytes(path.read_bytes()[:100])  # truncated
     assert _same_thresholds(pack_cache.thresholds(tam, seed=5, folder=tmp_path), fresh)
     np.savez(
-        path, level0=np.zeros((4, 8, 8, 4), np.uint8), bin_edges=fresh.bin_edges, edge_ink=fresh.edge_ink
+        path, level0=np.zeros((4, 8, 8, 4), np.uint8), bin_edges=fresh.bin_edges, edge_tones=fresh.edge_tones
     )  # wrong shapes
     assert _same_thresholds(pack_cache.thresholds(tam, seed=5, folder=tmp_path), fresh)
     assert _same_thresholds(pack_cache.thresholds(tam, seed=5, folder=tmp_path), fresh)  # rewritten

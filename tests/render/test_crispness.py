@@ -116,23 +116,27 @@ emit(res)
 )
 
 
-def test_magnified_threshold_strokes_are_solid_ink_with_pixel_wide_edges(bpy_run, tmp_path, tmp_path_factory):
+def test_magnified_strokes_are_solid_ink_with_pixel_wide_edges(bpy_run, tmp_path, tmp_path_factory):
     """Close up, where a texel covers several pixels, the GPU's bilinear blend of a 1.2-texel stroke is a
-    grey ramp: the volume and the six-tone blend show it (Figure 4's grey strokes); the threshold scheme
-    cuts it at the edge level that keeps the tone (pack.edge_ink), leaving grey only at the edges.
+    grey ramp: the six-tone blend shows it (Figure 4's grey strokes); the threshold and volume schemes cut
+    it at the edge level that keeps the tone (pack.edge_ink, pack.volume_edge_ink), leaving grey only at
+    the edges.
     """
     paths = bpy_run(CLOSE_UP, args=[str(tmp_path), str(tam_file(tmp_path_factory))]).result
     share = {k: measure.mid_grey_share(np.asarray(Image.open(p).convert("L"))) for k, p in paths.items()}
     dark = {k: float(darkness(p).mean()) for k, p in paths.items()}
     print({k: round(v, 3) for k, v in share.items()}, {k: round(v, 4) for k, v in dark.items()})
-    # One texel per pixel: nothing to cut, the thresholds show the TAM's own anti-aliasing, as the volume.
-    assert abs(share["THRESHOLD 1"] - share["VOLUME 1"]) < 0.03
+    # One texel per pixel: nothing to cut, every scheme shows the TAM's own anti-aliasing.
+    assert abs(share["THRESHOLD 1"] - share["BLEND6 1"]) < 0.03
+    assert abs(share["VOLUME 1"] - share["BLEND6 1"]) < 0.03
     for mag in (2, 4):
-        thr = share[f"THRESHOLD {mag}"]
-        assert thr <= 0.35  # 0.79 before strokes were cut (as the volume's)
-        assert share[f"BLEND6 {mag}"] >= 1.5 * thr
-        assert share[f"VOLUME {mag}"] >= 1.5 * thr
-        # The cut keeps the tone: against the same render one texel per pixel, and the volume's.
-        assert abs(dark[f"THRESHOLD {mag}"] - dark["THRESHOLD 1"]) < 0.02
-        assert abs(dark[f"THRESHOLD {mag}"] - dark[f"VOLUME {mag}"]) < 0.02
-    assert share["THRESHOLD 4"] < share["THRESHOLD 2"]  # the edges stay a pixel wide as strokes widen
+        for scheme in ("THRESHOLD", "VOLUME"):
+            cut = share[f"{scheme} {mag}"]
+            assert cut <= 0.35  # 0.79 before strokes were cut (as the six-tone blend's)
+            assert share[f"BLEND6 {mag}"] >= 1.5 * cut
+            # The cut keeps the tone: against the same scheme one texel per pixel, and the six-tone blend.
+            assert abs(dark[f"{scheme} {mag}"] - dark[f"{scheme} 1"]) < 0.02
+            assert abs(dark[f"{scheme} {mag}"] - dark[f"BLEND6 {mag}"]) < 0.02
+        assert share[f"THRESHOLD {mag}"] <= share[f"VOLUME {mag}"] + 0.02  # the thresholds show one column
+    for scheme in ("THRESHOLD", "VOLUME"):
+        assert share[f"{scheme} 4"] < share[f"{scheme} 2"]  # the edges stay a pixel wide as strokes widen

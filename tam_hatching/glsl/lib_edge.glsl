@@ -1,0 +1,37 @@
+/* Crisp strokes close up.  Where the finest level is magnified (texels larger than pixels), the GPU's
+ * bilinear blend of a thin stroke's texels is a grey ramp as wide as a texel, beaded where the stroke
+ * crosses texel corners.  The volume and threshold schemes then average four taps EDGE_TAP texels apart
+ * (they even out the beads) and cut the blend to solid ink from EDGE_INK, with a ramp of about a pixel,
+ * looked up at a darkness that keeps the tone's share of ink (pack.edge_tones, pack.volume_edge_tones:
+ * rising with darkness, so ink still only grows with it, pixel by pixel). */
+
+/* Across a stroke's edge the four-tap blend rises about 0.4 to 0.5 ink per texel (the default hatch TAM,
+ * tones 0.2-0.5): this factor times the pixels per texel makes its ramp about a pixel, as wide as a
+ * box-filtered edge's. */
+#define EDGE_SHARPNESS 2.5
+
+/* How much of the cut the finest level takes: none up to 1.4 pixels per texel (strokes under two pixels
+ * wide, where the TAM's own anti-aliasing is right and the plain lookup cheaper), all from two; the taps'
+ * spread and the lookup tone go with it, so near 0 the lookup is the plain one. */
+float edge_strength()
+{
+  return clamp(2.0 * log2(g_mag) - 1.0, 0.0, 1.0);
+}
+
+/* The darkness to look the finest level up at, for darkness d. */
+float edge_tone(float d, float s)
+{
+  float t = textureLod(edge_tones, vec2((d * float(EDGE_SAMPLES - 1) + 0.5) / float(EDGE_SAMPLES), 0.5), 0.0).r;
+  return mix(d, t, s);
+}
+
+/* The four taps' offset in tile coordinates (the finest level's). */
+vec2 edge_offset(float s)
+{
+  return vec2(EDGE_TAP * s / obj.level_size_a.x);
+}
+
+float edge_cut(float ink, float s)
+{
+  return mix(ink, clamp((ink - EDGE_INK) * (EDGE_SHARPNESS * g_mag) + 0.5, 0.0, 1.0), s);
+}
