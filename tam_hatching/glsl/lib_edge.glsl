@@ -12,10 +12,11 @@
 
 /* How much of the cut the finest level takes: none up to 1.4 pixels per texel (strokes under two pixels
  * wide, where the TAM's own anti-aliasing is right and the plain lookup cheaper), all from two; the taps'
- * spread and the lookup tone go with it, so near 0 the lookup is the plain one. */
+ * spread and the lookup tone go with it, so near 0 the lookup is the plain one.  None for colour TAMs: how
+ * much ink a texel has is not in its colour (a solid light ink reads as little ink and would be cut). */
 float edge_strength()
 {
-  return clamp(2.0 * log2(g_mag) - 1.0, 0.0, 1.0);
+  return obj.options.w > 0.5 ? 0.0 : clamp(2.0 * log2(g_mag) - 1.0, 0.0, 1.0);
 }
 
 /* The darkness to look the finest level up at, for darkness d. */

@@ -15,19 +15,14 @@ vec3 scheme_level(int l, vec2 t)
   return obj.options.w > 0.5 ? c : c.rrr;
 }
 
-/* The finest level magnified, its strokes cut to `s` (lib_edge.glsl). */
+/* The finest level magnified, its strokes cut to `s` (lib_edge.glsl; grey TAMs only). */
 vec3 scheme_close(vec2 t, float s)
 {
-  bool color = obj.options.w > 0.5;
   float r = volume_r(0, edge_tone(g_dark, s));
   vec2 o = edge_offset(s);
-  vec3 c = 0.25 * (fetch_level(0, vec3(tile_coord(0, t + o), r)).rgb +
-                   fetch_level(0, vec3(tile_coord(0, t - o), r)).rgb +
-                   fetch_level(0, vec3(tile_coord(0, t + vec2(o.x, -o.y)), r)).rgb +
-                   fetch_level(0, vec3(tile_coord(0, t + vec2(-o.x, o.y)), r)).rgb);
-  /* Colour TAMs: the cut sets how much ink (by luma), the blend its colour. */
-  float ink = 1.0 - (color ? dot(c, vec3(0.2126, 0.7152, 0.0722)) : c.r);
-  float cut = edge_cut(ink, s);
-  c = ink > 1e-4 ? clamp(vec3(1.0) - (vec3(1.0) - c) * (cut / ink), 0.0, 1.0) : c;
-  return color ? c : c.rrr;
+  float ink = 1.0 - 0.25 * (fetch_level(0, vec3(tile_coord(0, t + o), r)).r +
+                            fetch_level(0, vec3(tile_coord(0, t - o), r)).r +
+                            fetch_level(0, vec3(tile_coord(0, t + vec2(o.x, -o.y)), r)).r +
+                            fetch_level(0, vec3(tile_coord(0, t + vec2(-o.x, o.y)), r)).r);
+  return vec3(1.0 - edge_cut(ink, s));
 }

@@ -173,9 +173,12 @@ def build_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -
                 nbytes += a[..., 0].size
         slice_tones = volume_tones(vp)
         lut = tone_lut(slice_tones)
-        finest = vp.levels[0]
-        light = finest[..., 0] if not color else np.rint(finest.astype(np.float64) @ LUMA).astype(np.uint8)
-        edge = pack.volume_edge_tones(light, slice_tones[0])[None, :]
+        # Colour TAMs are not cut close up (lib_edge.glsl): their row is the identity.
+        edge = (
+            np.linspace(0.0, 1.0, pack.EDGE_SAMPLES, dtype=np.float32)
+            if color
+            else pack.volume_edge_tones(vp.levels[0][..., 0], slice_tones[0])
+        )[None, :]
         return TamTextures(
             "VOLUME",
             tuple(tam.sizes),

@@ -16,6 +16,7 @@ import pytest
 from PIL import Image
 
 from helpers.render_scene import SCENE_PRELUDE, darkness, tam_file
+from helpers.samples import COLOR_PALETTE
 from tam_hatching.core import measure
 
 pytestmark = pytest.mark.blender
@@ -140,3 +141,35 @@ def test_magnified_strokes_are_solid_ink_with_pixel_wide_edges(bpy_run, tmp_path
         assert share[f"THRESHOLD {mag}"] <= share[f"VOLUME {mag}"] + 0.02  # the thresholds show one column
     for scheme in ("THRESHOLD", "VOLUME"):
         assert share[f"{scheme} 4"] < share[f"{scheme} 2"]  # the edges stay a pixel wide as strokes widen
+
+
+COLOR_CLOSE_UP = (
+    SCENE_PRELUDE
+    + r"""
+out, tam = sys.argv[1], load_tam(sys.argv[2])
+setup_render(res=256)
+add_camera(ortho=2.0)
+add_sun(theta=math.acos(0.5))
+plane = add_plane(size=2.0, tam=tam)
+res = {}
+for scale, mag in ((2.0, 1), (0.5, 4)):
+    plane.tam_hatching.stroke_scale = scale
+    res[mag] = render_png(f"{out}/colour_{mag}.png")
+emit(res)
+"""
+)
+
+
+def test_colour_tams_keep_their_colours_close_up(bpy_run, tmp_path, tmp_path_factory):
+    """A colour TAM's light inks are solid strokes with little darkness: a cut by darkness would take them
+    away (the mean blue rose from 67 to 111 of 255 at 4 pixels per texel when it did), so colour TAMs
+    are not cut.
+    """
+    tam = tam_file(tmp_path_factory, palette=COLOR_PALETTE)
+    paths = bpy_run(COLOR_CLOSE_UP, args=[str(tmp_path), str(tam)]).result
+    mean = {
+        k: np.asarray(Image.open(p).convert("RGB"), np.float64).reshape(-1, 3).mean(axis=0)
+        for k, p in paths.items()
+    }
+    print({k: v.round(1) for k, v in mean.items()})
+    assert np.abs(mean["4"] - mean["1"]).max() < 8
