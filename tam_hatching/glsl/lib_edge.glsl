@@ -26,10 +26,19 @@ float edge_tone(float d, float s)
   return mix(d, t, s);
 }
 
-/* The four taps' offset in tile coordinates (the finest level's). */
-vec2 edge_offset(float s)
+/* Tap k (0-3) of the four, in tile coordinates (the finest level's), diagonally around t.  The schemes
+ * loop over the taps as many times as the pixels drawn together need (4 where one is cut, else 0): on a
+ * SIMD rasterizer (llvmpipe) both sides of an if run, and a fetch in a loop that runs at most once
+ * is hoisted out of it. */
+vec2 edge_tap(vec2 t, float s, int k)
 {
-  return vec2(EDGE_TAP * s / obj.level_size_a.x);
+  vec2 o = vec2(EDGE_TAP * s / obj.level_size_a.x);
+  return t + o * vec2(k < 2 ? 1.0 : -1.0, (k == 0 || k == 3) ? 1.0 : -1.0);
+}
+
+int edge_taps(float s)
+{
+  return s > 0.0 ? 4 : 0;
 }
 
 float edge_cut(float ink, float s)

@@ -21,9 +21,9 @@ vec3 scheme_level(int l, vec2 t)
 /* The finest level magnified, its strokes cut to `s` (lib_edge.glsl). */
 vec3 scheme_close(vec2 t, float s)
 {
-  float d = edge_tone(g_dark, s);
-  vec2 o = edge_offset(s);
-  float ink = 0.25 * (ink_at(0, t + o, d) + ink_at(0, t - o, d) + ink_at(0, t + vec2(o.x, -o.y), d) +
-                      ink_at(0, t + vec2(-o.x, o.y), d));
+  float ink = 0.0;
+  for (int k = 0; k < edge_taps(s); k++) {
+    ink += 0.25 * ink_at(0, edge_tap(t, s, k), edge_tone(g_dark, s));
+  }
   return vec3(1.0 - edge_cut(ink, s));
 }

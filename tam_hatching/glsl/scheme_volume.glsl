@@ -18,11 +18,10 @@ vec3 scheme_level(int l, vec2 t)
 /* The finest level magnified, its strokes cut to `s` (lib_edge.glsl; grey TAMs only). */
 vec3 scheme_close(vec2 t, float s)
 {
-  float r = volume_r(0, edge_tone(g_dark, s));
-  vec2 o = edge_offset(s);
-  float ink = 1.0 - 0.25 * (fetch_level(0, vec3(tile_coord(0, t + o), r)).r +
-                            fetch_level(0, vec3(tile_coord(0, t - o), r)).r +
-                            fetch_level(0, vec3(tile_coord(0, t + vec2(o.x, -o.y)), r)).r +
-                            fetch_level(0, vec3(tile_coord(0, t + vec2(-o.x, o.y)), r)).r);
+  float ink = 0.0;
+  for (int k = 0; k < edge_taps(s); k++) {
+    float r = volume_r(0, edge_tone(g_dark, s));
+    ink += 0.25 * (1.0 - fetch_level(0, vec3(tile_coord(0, edge_tap(t, s, k)), r)).r);
+  }
   return vec3(1.0 - edge_cut(ink, s));
 }
