@@ -7,6 +7,9 @@ one texel per pixel, already has that share, and on this still texels are no lar
 threshold render is held to the TAM's own share (it adds no grey of its own), and the blends above it.
 The default 1.2-texel strokes are nearly all edge, so the six-tone blend's greying of whole strokes is
 measured with strokes that have cores (2.4 texels), as well.
+
+Close up, where texels are larger than pixels, the volume and threshold schemes cut strokes to solid ink
+(glsl/lib_edge.glsl): measured on a plane at one, two and four pixels per texel, in grey and in colour.
 """
 
 from __future__ import annotations
