@@ -120,17 +120,14 @@ int tile_cells(vec2 st, out vec2 c0, out vec2 c1, out vec2 c2, out vec3 e)
 vec3 levels_at(int l0, float f, vec2 st, vec4 v)
 {
   vec2 t = fract(vec2(v.z * st.x - v.w * st.y, v.w * st.x + v.z * st.y) + v.xy);
+#ifdef EDGE_TAP
+  vec3 c = scheme_cut(l0, t, edge_strength()); /* close up, strokes cut (lib_edge.glsl) */
+#else
   vec3 c = scheme_level(l0, t);
+#endif
   if (f > 0.0) {
     c = mix(c, scheme_level(l0 + 1, t), f);
   }
-#ifdef EDGE_TAP
-  /* Close up (the finest level magnified, alone) the scheme cuts its strokes (lib_edge.glsl). */
-  float s = edge_strength();
-  if (s > 0.0) {
-    c = scheme_close(t, s);
-  }
-#endif
   return c;
 }
 

@@ -13,32 +13,38 @@
 /* How much of the cut the finest level takes: none up to 1.4 pixels per texel (strokes under two pixels
  * wide, where the TAM's own anti-aliasing is right and the plain lookup cheaper), all from two; the taps'
  * spread and the lookup tone go with it, so near 0 the lookup is the plain one.  None for colour TAMs: how
- * much ink a texel has is not in its colour (a solid light ink reads as little ink and would be cut). */
+ * much ink a texel has is not in its colour (a solid light ink reads as little ink and would be cut).
+ * Above 0 only where the finest level is drawn alone. */
 float edge_strength()
 {
   return obj.options.w > 0.5 ? 0.0 : clamp(2.0 * log2(g_mag) - 1.0, 0.0, 1.0);
 }
 
-/* The darkness to look the finest level up at, for darkness d. */
+/* The darkness to look the finest level up at, for darkness d: obj.edge_tones, linear between its
+ * samples, mixed in by the cut's strength s.  From the uniform buffer, not a texture: a fetch costs every
+ * pixel, cut or not. */
 float edge_tone(float d, float s)
 {
-  float t = textureLod(edge_tones, vec2((d * float(EDGE_SAMPLES - 1) + 0.5) / float(EDGE_SAMPLES), 0.5), 0.0).r;
-  return mix(d, t, s);
+  float x = clamp(d, 0.0, 1.0) * float(EDGE_SAMPLES - 1);
+  int i = min(int(x), EDGE_SAMPLES - 2);
+  float a = obj.edge_tones[i / 4][i % 4];
+  float b = obj.edge_tones[(i + 1) / 4][(i + 1) % 4];
+  return mix(d, mix(a, b, x - float(i)), s);
 }
 
-/* Tap k (0-3) of the four, in tile coordinates (the finest level's), diagonally around t.  The schemes
- * loop over the taps as many times as the pixels drawn together need (4 where one is cut, else 0): on a
- * SIMD rasterizer (llvmpipe) both sides of an if run, and a fetch in a loop that runs at most once
- * is hoisted out of it. */
+/* How many taps: four where the level is cut, else one, the plain lookup.  A loop of this count, not an
+ * if: on a SIMD rasterizer (llvmpipe) both sides of an if run, and a loop runs as often as the pixels
+ * drawn together need (at least once: so its one pass is the plain lookup). */
+int edge_taps(float s)
+{
+  return s > 0.0 ? 4 : 1;
+}
+
+/* Tap k of edge_taps(s), in tile coordinates, diagonally around t (t itself at s = 0). */
 vec2 edge_tap(vec2 t, float s, int k)
 {
   vec2 o = vec2(EDGE_TAP * s / obj.level_size_a.x);
   return t + o * vec2(k < 2 ? 1.0 : -1.0, (k == 0 || k == 3) ? 1.0 : -1.0);
-}
-
-int edge_taps(float s)
-{
-  return s > 0.0 ? 4 : 0;
 }
 
 float edge_cut(float ink, float s)

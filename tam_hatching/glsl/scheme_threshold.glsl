@@ -18,12 +18,14 @@ vec3 scheme_level(int l, vec2 t)
   return vec3(1.0 - ink_at(l, t, g_dark));
 }
 
-/* The finest level magnified, its strokes cut to `s` (lib_edge.glsl). */
-vec3 scheme_close(vec2 t, float s)
+/* Level l at t, its strokes cut to s close up (lib_edge.glsl); s = 0: the plain lookup. */
+vec3 scheme_cut(int l, vec2 t, float s)
 {
+  int n = edge_taps(s);
+  float d = edge_tone(g_dark, s);
   float ink = 0.0;
-  for (int k = 0; k < edge_taps(s); k++) {
-    ink += 0.25 * ink_at(0, edge_tap(t, s, k), edge_tone(g_dark, s));
+  for (int k = 0; k < n; k++) {
+    ink += ink_at(l, edge_tap(t, s, k), d);
   }
-  return vec3(1.0 - edge_cut(ink, s));
+  return vec3(1.0 - edge_cut(ink / float(n), s));
 }

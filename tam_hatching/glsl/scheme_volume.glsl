@@ -15,13 +15,16 @@ vec3 scheme_level(int l, vec2 t)
   return obj.options.w > 0.5 ? c : c.rrr;
 }
 
-/* The finest level magnified, its strokes cut to `s` (lib_edge.glsl; grey TAMs only). */
-vec3 scheme_close(vec2 t, float s)
+/* Level l at t, its strokes cut to s close up (lib_edge.glsl; never for colour TAMs); s = 0: the plain
+ * lookup. */
+vec3 scheme_cut(int l, vec2 t, float s)
 {
-  float ink = 0.0;
-  for (int k = 0; k < edge_taps(s); k++) {
-    float r = volume_r(0, edge_tone(g_dark, s));
-    ink += 0.25 * (1.0 - fetch_level(0, vec3(tile_coord(0, edge_tap(t, s, k)), r)).r);
+  int n = edge_taps(s);
+  float r = volume_r(l, edge_tone(g_dark, s));
+  vec3 c = vec3(0.0);
+  for (int k = 0; k < n; k++) {
+    c += fetch_level(l, vec3(tile_coord(l, edge_tap(t, s, k)), r)).rgb;
   }
-  return vec3(1.0 - edge_cut(ink, s));
+  c /= float(n);
+  return obj.options.w > 0.5 ? c : vec3(1.0 - edge_cut(1.0 - c.r, s));
 }

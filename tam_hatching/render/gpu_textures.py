@@ -111,7 +111,7 @@ class TamTextures:
     textures: list[Any]  # one per level
     is_color: bool = False
     lut: Any = None  # VOLUME: (LUT_SIZE x L) R32F darkness -> r
-    edge: Any = None  # VOLUME, THRESHOLD: EDGE_SAMPLES x 1 R32F, the lookup tones of magnified strokes
+    edge_tones: np.ndarray | None = None  # VOLUME, THRESHOLD: (EDGE_SAMPLES,) lookup tones close up
     six_tones: np.ndarray | None = None  # BLEND6
     gpu_bytes: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
@@ -121,8 +121,6 @@ class TamTextures:
             shader.uniform_sampler(f"tam{i}", tex)
         if self.lut is not None:
             shader.uniform_sampler("tone_lut", self.lut)
-        if self.edge is not None:
-            shader.uniform_sampler("edge_tones", self.edge)
 
 
 def _texture(arr: np.ndarray, fmt: str, kind: str) -> Any:
@@ -173,32 +171,27 @@ def build_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -
                 nbytes += a[..., 0].size
         slice_tones = volume_tones(vp)
         lut = tone_lut(slice_tones)
-        # Colour TAMs are not cut close up (lib_edge.glsl): their row is the identity.
-        edge = (
-            np.linspace(0.0, 1.0, pack.EDGE_SAMPLES, dtype=np.float32)
-            if color
-            else pack.volume_edge_tones(vp.levels[0][..., 0], slice_tones[0])
-        )[None, :]
+        # Colour TAMs are not cut close up (lib_edge.glsl).
+        edge = None if color else pack.volume_edge_tones(vp.levels[0][..., 0], slice_tones[0])
         return TamTextures(
             "VOLUME",
             tuple(tam.sizes),
             texs,
             is_color=color,
             lut=_texture(lut, "R32F", "2D"),
-            edge=_texture(edge, "R32F", "2D"),
-            gpu_bytes=nbytes + (lut.size + edge.size) * 4,
+            edge_tones=edge,
+            gpu_bytes=nbytes + lut.size * 4,
         )
     if scheme == "THRESHOLD":
         tp = pack_cache.thresholds(tam, seed=seed, folder=_pack_folder())
         arrays = threshold_arrays(tp)
         texs = [_texture(a, "RGBA8", "ARRAY") for a in arrays]
-        edge = np.asarray(tp.edge_tones, np.float32)[None, :]
         return TamTextures(
             "THRESHOLD",
             tuple(tam.sizes),
             texs,
-            edge=_texture(edge, "R32F", "2D"),
-            gpu_bytes=sum(a.size for a in arrays) + edge.size * 4,
+            edge_tones=np.asarray(tp.edge_tones, np.float32),
+            gpu_bytes=sum(a.size for a in arrays),
         )
     if scheme == "BLEND6":
         sp = pack_cache.six_tone(tam, folder=_pack_folder())

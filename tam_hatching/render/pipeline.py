@@ -897,6 +897,7 @@ class Drawer:
             albedo_coords=coords,
             checker_scale=texture.checker if albedo_kind else 0.0,
             tile_vary=it.tile_vary,
+            edge_tones=tex.edge_tones,
         )
         obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
         return obj_ubo, tex, mod, alpha_images, opaque

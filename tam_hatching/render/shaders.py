@@ -62,6 +62,7 @@ def _scene_typedef() -> str:
         .replace("MAX_SHADOW_VIEWS", str(MAX_SHADOW_VIEWS))
         .replace("MAX_LIGHTS", str(MAX_LIGHTS))
         .replace("MAX_SLOTS", str(MAX_SLOTS))
+        .replace("EDGE_VEC4S", str(EDGE_VEC4S))
     )
 
 
@@ -133,7 +134,8 @@ def pack_scene_data(
     return data
 
 
-OBJECT_DATA_FLOATS = 16 + 16 + 4 * 13 + 12 * MAX_SLOTS + 4
+EDGE_VEC4S = (pack.EDGE_SAMPLES + 3) // 4
+OBJECT_DATA_FLOATS = 16 + 16 + 4 * 13 + 12 * MAX_SLOTS + 4 + 4 * EDGE_VEC4S
 
 
 def normal_matrix(m3: Any) -> np.ndarray:
@@ -175,6 +177,7 @@ def pack_object_data(
     albedo_coords: tuple[bool, Any, Any] | None = None,
     checker_scale: float = 0.0,
     tile_vary: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
+    edge_tones: Any = None,
 ) -> np.ndarray:
     """Float32 array of the ObjectData uniform buffer (see scene_data.glsl).
 
@@ -186,6 +189,8 @@ def pack_object_data(
     ``checker_scale``) or "" (none), looked up at ``(source - lo) * inv`` with ``albedo_coords`` = (source
     is the object position, else (UV, 0); lo; inv), see ``pipeline.albedo_coords``.
     ``tile_vary``: (patches on, tile offset u, v, patch seed), see ``pipeline.tile_vary``.
+    ``edge_tones``: (EDGE_SAMPLES,) the darkness the finest level is looked up at close up, for darkness
+    0, 1/32, ... 1 (pack.edge_tones); None: the darkness itself.
     """
     m = np.asarray([list(r) for r in model], dtype=np.float64)
     normal = np.identity(4)
@@ -212,7 +217,10 @@ def pack_object_data(
     data[84 : 84 + 4 * MAX_SLOTS] = _per_slot(slot_albedo, columns=4, rgb=0.8).ravel()
     data[84 + 4 * MAX_SLOTS : 84 + 8 * MAX_SLOTS] = _per_slot(slot_add).ravel()
     data[84 + 8 * MAX_SLOTS : 84 + 12 * MAX_SLOTS] = _per_slot(slot_emission).ravel()
-    data[84 + 12 * MAX_SLOTS :] = tile_vary
+    end = 84 + 12 * MAX_SLOTS
+    data[end : end + 4] = tile_vary
+    edge = np.linspace(0.0, 1.0, pack.EDGE_SAMPLES) if edge_tones is None else np.asarray(edge_tones)
+    data[end + 4 : end + 4 + pack.EDGE_SAMPLES] = edge
     return data
 
 
@@ -283,9 +291,6 @@ def _hatch_info(
         info.define("EDGE_SAMPLES", str(pack.EDGE_SAMPLES))
     if scheme == "VOLUME":
         info.sampler(n_levels + 4, "FLOAT_2D", "tone_lut")
-        info.sampler(n_levels + 5, "FLOAT_2D", "edge_tones")
-    if scheme == "THRESHOLD":
-        info.sampler(n_levels + 4, "FLOAT_2D", "edge_tones")
     _surface_constants(info)
     info.push_constant("FLOAT", "holdout")
 

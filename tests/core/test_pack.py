@@ -108,9 +108,9 @@ def test_magnified_strokes_cut_at_their_lookup_tone_keep_the_tone_and_lose_their
             inked = blend > 0.15
             assert ((blend < 0.85) & inked).sum() > 0.5 * inked.sum()  # what a plain magnified lookup shows
     # Both sides step from column to column, at different tones: each within a column step (1/32), on
-    # average far less (measured: 0.010 mean, 0.028 at most, -0.004 overall for both styles).
+    # average far less (measured: 0.010-0.011 mean, 0.028 at most, under 0.001 overall, both styles).
     err = np.asarray(errors)
-    assert np.abs(err).max() < 1 / 32 and np.abs(err).mean() < 0.015 and abs(err.mean()) < 0.008
+    assert np.abs(err).max() < 1 / 32 and np.abs(err).mean() < 0.015 and abs(err.mean()) < 0.004
 
 
 @pytest.mark.parametrize("style", ["hatch", "stipple", "chalk"])

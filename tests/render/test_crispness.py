@@ -123,8 +123,8 @@ emit(res)
 def test_magnified_strokes_are_solid_ink_with_pixel_wide_edges(bpy_run, tmp_path, tmp_path_factory):
     """Close up, where a texel covers several pixels, the GPU's bilinear blend of a 1.2-texel stroke is a
     grey ramp: the six-tone blend shows it (Figure 4's grey strokes); the threshold and volume schemes cut
-    it at the edge level that keeps the tone (pack.edge_ink, pack.volume_edge_ink), leaving grey only at
-    the edges.
+    it at 0.5, looked up at a darkness that keeps the tone (pack.edge_tones, pack.volume_edge_tones),
+    leaving grey only at the edges.
     """
     paths = bpy_run(CLOSE_UP, args=[str(tmp_path), str(tam_file(tmp_path_factory))]).result
     share = {k: measure.mid_grey_share(np.asarray(Image.open(p).convert("L"))) for k, p in paths.items()}
