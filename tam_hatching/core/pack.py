@@ -271,7 +271,7 @@ def _matching_tones(grid: np.ndarray, cut: np.ndarray, share: np.ndarray, sample
 def magnified_ink(level: np.ndarray, tone: float, points: np.ndarray) -> np.ndarray:
     """(n,) ink the threshold shader blends at (n, 2) points (x, y in texels, 0 at the first texel's
     centre) where the level is magnified: four bilinear lookups EDGE_TAP texels apart, diagonally,
-    each compared with the tone and clamped, averaged.  Before the edge level cuts it.
+    each compared with the tone and clamped, averaged: before the cut at EDGE_INK.
     """
     x, h = _positions_heights(level)
     p = np.asarray(points, np.float64)
