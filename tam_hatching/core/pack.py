@@ -223,23 +223,26 @@ def edge_tones(
     return _matching_tones(np.arange(256) / 255.0, cut, share, samples)
 
 
+def tone_knots(tones: np.ndarray) -> np.ndarray:
+    """(T + 1,) the darkness of a volume level's blank paper slice and of its T slices (measured: `tones`),
+    as its tone lookup goes through them: never falling, strictly rising (equal neighbours would be
+    ambiguous to interpolate between).
+    """
+    t = np.maximum.accumulate(np.clip(np.asarray(tones, np.float64), 0.0, 1.0))
+    return np.concatenate([[0.0], t]) + np.arange(len(t) + 1) * 1e-9
+
+
 def volume_edge_tones(
-    light: np.ndarray,
-    tones: np.ndarray,
-    seed: int = 0,
-    samples: int = EDGE_SAMPLES,
-    points: int = EDGE_POINTS,
+    light: np.ndarray, seed: int = 0, samples: int = EDGE_SAMPLES, points: int = EDGE_POINTS
 ) -> np.ndarray:
-    """As `edge_tones`, for a volume's finest level: (T, s, s) uint8 lightness slices at measured darkness
-    `tones`, blended along the tone axis as the shader's tone LUT does (blank paper at darkness 0).
+    """As `edge_tones`, for a grey volume's finest level: (T, s, s) uint8 lightness slices, blended along
+    the tone axis as the shader's tone lookup does (`tone_knots`, blank paper at darkness 0).
     """
     dark = 1.0 - np.moveaxis(light, 0, -1).astype(np.float32) / 255.0  # (s, s, T)
     blend = np.mean([_bilinear(dark, q) for q in _tap_points(light.shape[1], seed, points)], axis=0)
     blend = np.concatenate([np.zeros((len(blend), 1), np.float32), blend], axis=1)  # the paper slice
-    knots = (
-        np.concatenate([[0.0], np.maximum.accumulate(np.clip(tones, 0.0, 1.0))])
-        + np.arange(len(tones) + 1) * 1e-9
-    )
+    slice_dark = 1.0 - light.astype(np.float64).mean(axis=(1, 2)) / 255.0
+    knots = tone_knots(slice_dark)
     grid = np.linspace(0.0, 1.0, 257)
     pos = np.interp(grid, knots, np.arange(len(knots)))
     j = np.minimum(pos.astype(np.int64), len(knots) - 2)
@@ -250,7 +253,7 @@ def volume_edge_tones(
             for jk, wk in zip(j, w, strict=True)
         ]
     )
-    share = np.interp(grid, knots, np.concatenate([[0.0], dark.mean(axis=(0, 1))]))
+    share = np.interp(grid, knots, np.concatenate([[0.0], slice_dark]))
     return _matching_tones(grid, cut, share, samples)
 
 
@@ -275,7 +278,11 @@ def magnified_ink(level: np.ndarray, tone: float, points: np.ndarray) -> np.ndar
     """
     x, h = _positions_heights(level)
     p = np.asarray(points, np.float64)
-    return _tap_ink([(_bilinear(x, p + o), _bilinear(h, p + o)) for o in _TAP_OFFSETS], tone)
+    inks = [
+        np.clip((_bilinear(h, p + o) * (_bilinear(x, p + o) <= tone)).sum(axis=-1), 0, 1)
+        for o in _TAP_OFFSETS
+    ]
+    return np.mean(inks, axis=0)
 
 
 _TAP_OFFSETS = [np.array(o) * EDGE_TAP for o in ((1, 1), (-1, -1), (1, -1), (-1, 1))]
@@ -285,10 +292,6 @@ def _tap_points(size: int, seed: int, points: int) -> list[np.ndarray]:
     """The four taps' (points, 2) texel coordinates around seeded random places in a size^2 tile."""
     p = np.random.default_rng(seed).random((points, 2)) * size - 0.5  # texel-centre coordinates (the GPU's)
     return [p + o for o in _TAP_OFFSETS]
-
-
-def _tap_ink(taps: list[tuple[np.ndarray, np.ndarray]], tone: float) -> np.ndarray:
-    return sum(np.clip((hb * (xb <= tone)).sum(axis=-1), 0.0, 1.0) for xb, hb in taps) / len(taps)
 
 
 def _bilinear(a: np.ndarray, p: np.ndarray) -> np.ndarray:

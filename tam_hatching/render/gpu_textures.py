@@ -68,14 +68,8 @@ def tone_lut(level_tones: list[np.ndarray], size: int = LUT_SIZE) -> np.ndarray:
     d = np.linspace(0.0, 1.0, size)
     rows = []
     for tones in level_tones:
-        t = np.maximum.accumulate(np.clip(np.asarray(tones, np.float64), 0.0, 1.0))
-        n = len(t)
-        depth = n + 1
-        knots = np.concatenate([[0.0], t])
-        # Strictly increasing knots for interp (equal neighbours would otherwise be ambiguous).
-        knots = knots + np.arange(n + 1) * 1e-9
-        r = (np.arange(n + 1) + 0.5) / depth
-        rows.append(np.interp(d, knots, r))
+        knots = pack.tone_knots(tones)
+        rows.append(np.interp(d, knots, (np.arange(len(knots)) + 0.5) / len(knots)))
     return np.asarray(rows, dtype=np.float32)
 
 
@@ -169,10 +163,9 @@ def build_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -
             else:
                 texs.append(_texture(a[..., 0], "R8", "3D"))
                 nbytes += a[..., 0].size
-        slice_tones = volume_tones(vp)
-        lut = tone_lut(slice_tones)
+        lut = tone_lut(volume_tones(vp))
         # Colour TAMs are not cut close up (lib_edge.glsl).
-        edge = None if color else pack.volume_edge_tones(vp.levels[0][..., 0], slice_tones[0])
+        edge = None if color else pack_cache.volume_edge_tones(tam, layout, folder=_pack_folder())
         return TamTextures(
             "VOLUME",
             tuple(tam.sizes),

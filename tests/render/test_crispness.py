@@ -103,7 +103,7 @@ def test_threshold_strokes_are_crisp_and_the_six_tone_blend_greys_them(bpy_run, 
 CLOSE_UP = (
     SCENE_PRELUDE
     + r"""
-out, tam = sys.argv[1], load_tam(sys.argv[2])
+out, tam, schemes = sys.argv[1], load_tam(sys.argv[2]), sys.argv[3].split(",")
 setup_render(res=256)
 add_camera(ortho=2.0)
 add_sun(theta=math.acos(0.5))  # darkness 0.5
@@ -112,7 +112,7 @@ res = {}
 # The plane's UVs span 1 / stroke_scale tiles of 128 texels over 256 pixels: 1, 2 and 4 pixels per texel.
 for scale, mag in ((2.0, 1), (1.0, 2), (0.5, 4)):
     plane.tam_hatching.stroke_scale = scale
-    for scheme in ("VOLUME", "THRESHOLD", "BLEND6"):
+    for scheme in schemes:
         plane.tam_hatching.scheme = scheme
         res[f"{scheme} {mag}"] = render_png(f"{out}/{scheme}_{mag}.png")
 emit(res)
@@ -126,7 +126,8 @@ def test_magnified_strokes_are_solid_ink_with_pixel_wide_edges(bpy_run, tmp_path
     it at 0.5, looked up at a darkness that keeps the tone (pack.edge_tones, pack.volume_edge_tones),
     leaving grey only at the edges.
     """
-    paths = bpy_run(CLOSE_UP, args=[str(tmp_path), str(tam_file(tmp_path_factory))]).result
+    tam = tam_file(tmp_path_factory)
+    paths = bpy_run(CLOSE_UP, args=[str(tmp_path), str(tam), "VOLUME,THRESHOLD,BLEND6"]).result
     share = {k: measure.mid_grey_share(np.asarray(Image.open(p).convert("L"))) for k, p in paths.items()}
     dark = {k: float(darkness(p).mean()) for k, p in paths.items()}
     print({k: round(v, 3) for k, v in share.items()}, {k: round(v, 4) for k, v in dark.items()})
@@ -146,33 +147,16 @@ def test_magnified_strokes_are_solid_ink_with_pixel_wide_edges(bpy_run, tmp_path
         assert share[f"{scheme} 4"] < share[f"{scheme} 2"]  # the edges stay a pixel wide as strokes widen
 
 
-COLOR_CLOSE_UP = (
-    SCENE_PRELUDE
-    + r"""
-out, tam = sys.argv[1], load_tam(sys.argv[2])
-setup_render(res=256)
-add_camera(ortho=2.0)
-add_sun(theta=math.acos(0.5))
-plane = add_plane(size=2.0, tam=tam)
-res = {}
-for scale, mag in ((2.0, 1), (0.5, 4)):
-    plane.tam_hatching.stroke_scale = scale
-    res[mag] = render_png(f"{out}/colour_{mag}.png")
-emit(res)
-"""
-)
-
-
 def test_colour_tams_keep_their_colours_close_up(bpy_run, tmp_path, tmp_path_factory):
     """A colour TAM's light inks are solid strokes with little darkness: a cut by darkness would take them
     away (the mean blue rose from 67 to 111 of 255 at 4 pixels per texel when it did), so colour TAMs
     are not cut.
     """
     tam = tam_file(tmp_path_factory, palette=COLOR_PALETTE)
-    paths = bpy_run(COLOR_CLOSE_UP, args=[str(tmp_path), str(tam)]).result
+    paths = bpy_run(CLOSE_UP, args=[str(tmp_path), str(tam), "VOLUME"]).result
     mean = {
         k: np.asarray(Image.open(p).convert("RGB"), np.float64).reshape(-1, 3).mean(axis=0)
         for k, p in paths.items()
     }
     print({k: v.round(1) for k, v in mean.items()})
-    assert np.abs(mean["4"] - mean["1"]).max() < 8
+    assert np.abs(mean["VOLUME 4"] - mean["VOLUME 1"]).max() < 8
