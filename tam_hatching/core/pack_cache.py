@@ -133,23 +133,3 @@ def six_tone(tam: Tam, folder: Path | None = None) -> pack.SixPack:
     stored = {f"level{i}": a for i, a in enumerate(sp.levels)}
     _save(path, {**stored, "tones": sp.tones, "columns": sp.columns})
     return sp
-
-
-def volume_edge_tones(tam: Tam, layout: str = "full", folder: Path | None = None) -> np.ndarray:
-    """``pack.volume_edge_tones`` of a grey TAM's volume (its finest level) through the cache in ``folder``
-    (None: no cache): a 1-frame process would otherwise pay it again (0.1-0.2 s for the default TAM).
-    """
-
-    def measure() -> np.ndarray:
-        return pack.volume_edge_tones(pack.volume(tam, layout).levels[0][..., 0])
-
-    if folder is None:
-        return measure()
-    path = Path(folder) / f"volume-edge-{_key('volume-edge', tam, (layout,))}.npz"
-    arrays = _load(path) if path.exists() else None
-    stored = arrays.get("edge_tones") if arrays is not None else None
-    if stored is not None and stored.shape == (pack.EDGE_SAMPLES,):
-        return stored
-    tones = measure()
-    _save(path, {"edge_tones": tones})
-    return tones

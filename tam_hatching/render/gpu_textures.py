@@ -165,7 +165,7 @@ def build_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -
                 nbytes += a[..., 0].size
         lut = tone_lut(volume_tones(vp))
         # Colour TAMs are not cut close up (lib_edge.glsl).
-        edge = None if color else pack_cache.volume_edge_tones(tam, layout, folder=_pack_folder())
+        edge = None if color else pack.volume_edge_tones(vp.levels[0][..., 0])
         return TamTextures(
             "VOLUME",
             tuple(tam.sizes),

@@ -76,14 +76,3 @@ def test_six_tone_from_the_file(tam, tmp_path):
         assert np.array_equal(sp.tones, fresh.tones) and np.array_equal(sp.columns, fresh.columns)
         assert all(np.array_equal(a, b) for a, b in zip(sp.levels, fresh.levels, strict=True))
     assert len(list(tmp_path.glob("six-*.npz"))) == 1
-
-
-def test_volume_edge_tones_from_the_file(tam, tmp_path):
-    fresh = pack.volume_edge_tones(pack.volume(tam).levels[0][..., 0])
-    first = pack_cache.volume_edge_tones(tam, folder=tmp_path)
-    assert np.array_equal(first, fresh)
-    (path,) = tmp_path.glob("volume-edge-*.npz")
-    np.savez(path, edge_tones=np.full(pack.EDGE_SAMPLES, 0.25))  # read back, not measured again
-    assert (pack_cache.volume_edge_tones(tam, folder=tmp_path) == 0.25).all()
-    np.savez(path, edge_tones=np.zeros(3))  # wrong shape: measured again
-    assert np.array_equal(pack_cache.volume_edge_tones(tam, folder=tmp_path), fresh)
