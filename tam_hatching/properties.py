@@ -235,6 +235,24 @@ class TAM_SceneSettings(bpy.types.PropertyGroup):
         soft_max=10.0,
         description="Multiplies every light",
     )
+    stroke_size: EnumProperty(
+        update=_tag,
+        name="Stroke Size",
+        items=[
+            (
+                "RELATIVE",
+                "Relative",
+                "Strokes and lines widen with the image height, as drawn 480 pixels tall (as Freestyle's "
+                "Relative line thickness): a larger render is the same drawing, sharper",
+            ),
+            (
+                "ABSOLUTE",
+                "Absolute",
+                "Strokes keep their width in pixels at any size: a larger render draws more, finer strokes",
+            ),
+        ],
+        default="RELATIVE",
+    )
     supersample: IntProperty(
         update=_tag,
         name="Supersample",

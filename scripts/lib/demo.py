@@ -141,8 +141,9 @@ def main(argv: list[str]) -> int:
 
     mid = scene.frame_start + (a.frames - 1) // 2
     scene.frame_set(mid)
-    # Twice the size, closer to the paper's Figure 4, which compares the schemes close up: there texels
-    # cover pixels and the schemes part (the thresholds cut strokes solid, the blends show them grey).
+    # Twice the size, closer to the paper's Figure 4, which compares the schemes close up: with Relative
+    # stroke size the same drawing as the frames, its strokes two pixels per texel, where the schemes part
+    # (the thresholds cut strokes solid, the six-tone blend shows them grey).
     scene.render.resolution_percentage = 200
     shots = []
     for scheme, _label in SCHEMES:

@@ -91,7 +91,7 @@ def volume(tam: Tam, layout: str = "full") -> VolumePack:
 class ThresholdPack:
     levels: list[np.ndarray]  # per level (4, s, s, 4) uint8: x0-3 | x4-6, modulation | h0-3 | h4-6, splotch
     bin_edges: np.ndarray  # (bins + 1,) darkness
-    edge_tones: np.ndarray  # (EDGE_SAMPLES,) float32: see edge_tones
+    edge_tones: np.ndarray  # (levels, EDGE_SAMPLES) float32: see edge_tones
 
     @property
     def gpu_bytes(self) -> int:
@@ -158,7 +158,7 @@ def thresholds(tam: Tam, seed: int = 0, bins: int = MAX_BINS, power: float = BIN
             ]
         )
         levels.append(tex)
-    return ThresholdPack(levels, edges, edge_tones(levels[0], seed))
+    return ThresholdPack(levels, edges, np.stack([edge_tones(lv, seed) for lv in levels]))
 
 
 def _fill_empty_positions(x: np.ndarray, valid: np.ndarray, edges: np.ndarray) -> np.ndarray:
@@ -197,8 +197,8 @@ def _positions_heights(level: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def edge_tones(
     level: np.ndarray, seed: int = 0, samples: int = EDGE_SAMPLES, points: int = EDGE_POINTS
 ) -> np.ndarray:
-    """(samples,) float32: for darkness d = k / (samples - 1), the darkness a threshold pack's finest level
-    is looked up at when it is magnified (texels larger than pixels), so that its strokes, cut at EDGE_INK,
+    """(samples,) float32: for darkness d = k / (samples - 1), the darkness a level of a threshold pack is
+    looked up at when it is magnified (texels larger than pixels), so that its strokes, cut at EDGE_INK,
     cover d's share of the tile (what one texel per pixel shows at d).
 
     Magnified, the GPU's bilinear blend of a thin stroke's texels is a soft grey ramp several pixels wide:
@@ -235,24 +235,34 @@ def tone_knots(tones: np.ndarray) -> np.ndarray:
 def volume_edge_tones(
     light: np.ndarray, seed: int = 0, samples: int = EDGE_SAMPLES, points: int = EDGE_POINTS
 ) -> np.ndarray:
-    """As `edge_tones`, for a grey volume's finest level: (T, s, s) uint8 lightness slices, blended along
-    the tone axis as the shader's tone lookup does (`tone_knots`, blank paper at darkness 0).
+    """As `edge_tones`, for a level of a grey volume: (T, s, s) uint8 lightness slices, blended along the
+    tone axis as the shader's tone lookup does (`tone_knots`, blank paper at darkness 0).
+
+    TAMs nest, so a point's blend only rises along the tone axis: it is cut from the one place where it
+    passes EDGE_INK (measured once per point, not at every lookup darkness).
     """
-    dark = 1.0 - np.moveaxis(light, 0, -1).astype(np.float32) / 255.0  # (s, s, T)
-    blend = np.mean([_bilinear(dark, q) for q in _tap_points(light.shape[1], seed, points)], axis=0)
-    blend = np.concatenate([np.zeros((len(blend), 1), np.float32), blend], axis=1)  # the paper slice
+    n_slices, size = light.shape[0], light.shape[1]
+    texels = np.ascontiguousarray(light.reshape(n_slices, -1).T)  # (s * s, T): a texel's slices together
+    ink = np.zeros((points, n_slices), np.float32)
+    for q in _tap_points(size, seed, points):
+        i0 = np.floor(q).astype(np.int64)
+        fx, fy = (q - i0).astype(np.float32).T
+        x0, y0 = i0[:, 0] % size, i0[:, 1] % size
+        x1, y1 = (x0 + 1) % size, (y0 + 1) % size
+        for y, x, w in ((y0, x0, (1 - fx) * (1 - fy)), (y0, x1, fx * (1 - fy)), (y1, x0, (1 - fx) * fy)):
+            ink += texels[y * size + x] * (w[:, None] / 4.0)
+        ink += texels[y1 * size + x1] * ((fx * fy)[:, None] / 4.0)
+    blend = np.concatenate([np.zeros((points, 1), np.float32), 1.0 - ink / 255.0], axis=1)  # the paper slice
+    blend = np.maximum.accumulate(blend, axis=1)
+    above = blend > EDGE_INK
+    passes = above[:, -1]
+    j = np.argmax(above, axis=1)[passes]
+    b0, b1 = blend[passes, j - 1], blend[passes, j]
+    crossings = np.sort(j - 1 + (EDGE_INK - b0) / (b1 - b0))  # in slices (0: paper)
     slice_dark = 1.0 - light.astype(np.float64).mean(axis=(1, 2)) / 255.0
     knots = tone_knots(slice_dark)
     grid = np.linspace(0.0, 1.0, 257)
-    pos = np.interp(grid, knots, np.arange(len(knots)))
-    j = np.minimum(pos.astype(np.int64), len(knots) - 2)
-    w = (pos - j).astype(np.float32)
-    cut = np.array(
-        [
-            ((1 - wk) * blend[:, jk] + wk * blend[:, jk + 1] > EDGE_INK).mean()
-            for jk, wk in zip(j, w, strict=True)
-        ]
-    )
+    cut = np.searchsorted(crossings, np.interp(grid, knots, np.arange(len(knots)))) / points
     share = np.interp(grid, knots, np.concatenate([[0.0], slice_dark]))
     return _matching_tones(grid, cut, share, samples)
 

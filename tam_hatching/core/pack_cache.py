@@ -111,7 +111,12 @@ def thresholds(
         return pack.thresholds(tam, seed=seed, bins=bins, power=power)
     path = Path(folder) / f"thresholds-{_key('thresholds', tam, (int(seed), int(bins), float(power)))}.npz"
     arrays = _load(path) if path.exists() else None
-    if arrays is not None and _levels_fit(arrays, tam, (4, 4)) and {"bin_edges", "edge_tones"} <= set(arrays):
+    if (
+        arrays is not None
+        and _levels_fit(arrays, tam, (4, 4))
+        and {"bin_edges", "edge_tones"} <= set(arrays)
+        and arrays["edge_tones"].shape == (len(tam.sizes), pack.EDGE_SAMPLES)  # one row per level
+    ):
         levels = [arrays[f"level{i}"] for i in range(len(tam.sizes))]
         return pack.ThresholdPack(levels, arrays["bin_edges"], arrays["edge_tones"])
     tp = pack.thresholds(tam, seed=seed, bins=bins, power=power)

@@ -2,16 +2,10 @@
  * The scheme file included before this one defines `vec3 scheme_level(int level, vec2 tile_uv)`, returning
  * reflectance relative to white paper (1 = paper), reading the globals g_dark / v_w0 / v_w1. */
 
-float level_lod(int l)
+/* Level of detail -> the two levels to blend (clamped at both ends), and the blend weight of the
+ * coarser one. */
+int level_of(float lod, out float f)
 {
-  return l < 4 ? obj.level_lod_a[l] : obj.level_lod_b[l - 4];
-}
-
-/* Texels of the finest level per screen pixel -> the two levels to blend (clamped at both ends), and the
- * blend weight of the coarser one. */
-int level_of(float rho, out float f)
-{
-  float lod = log2(max(rho, 1e-12)) + obj.options.z;
   f = 0.0;
   if (lod <= 0.0) {
     return 0;
@@ -121,13 +115,17 @@ vec3 levels_at(int l0, float f, vec2 st, vec4 v)
 {
   vec2 t = fract(vec2(v.z * st.x - v.w * st.y, v.w * st.x + v.z * st.y) + v.xy);
 #ifdef EDGE_TAP
-  vec3 c = scheme_cut(l0, t, edge_strength()); /* close up, strokes cut (lib_edge.glsl) */
+  /* Where a level is magnified, its strokes are cut (lib_edge.glsl). */
+  vec3 c = scheme_cut(l0, t, edge_strength(l0));
+  if (f > 0.0) {
+    c = mix(c, scheme_cut(l0 + 1, t, edge_strength(l0 + 1)), f);
+  }
 #else
   vec3 c = scheme_level(l0, t);
-#endif
   if (f > 0.0) {
     c = mix(c, scheme_level(l0 + 1, t), f);
   }
+#endif
   return c;
 }
 
@@ -143,8 +141,8 @@ vec3 hatch_at(vec2 st, vec2 dx, vec2 dy)
   int n = int(clamp(floor(major / max(minor, 1e-12)), 1.0, float(MAX_ANISO)));
   float f;
   float rho = major / float(n) * obj.level_size_a.x;
-  g_mag = exp2(max(-(log2(max(rho, 1e-12)) + obj.options.z), 0.0));
-  int l0 = level_of(rho, f);
+  g_rho = log2(max(rho, 1e-12));
+  int l0 = level_of(g_rho + obj.options.z, f);
   vec2 c0, c1, c2;
   vec3 e;
   int m = tile_cells(st, c0, c1, c2, e);

@@ -1,7 +1,7 @@
 /* Scene lights -> tone.  Mirrors scene_tone.py (the numpy reference); keep the two in step. */
 
 float g_dark; /* darkness of the current fragment, set by main() before the scheme samples */
-float g_mag;  /* screen pixels per texel of the finest level, at least 1 (> 1: magnified), set by hatch_at */
+float g_rho;  /* log2(texels of the finest level per pixel), set by hatch_at (plus the bias: its level of detail) */
 
 vec3 view_vector(vec3 P)
 {
@@ -273,8 +273,19 @@ vec4 fetch_level(int l, vec3 q)
 }
 
 /* Tiles carry a one-texel wrapped border, so clamp-to-edge filtering still wraps. */
+float level_size(int l)
+{
+  return l < 4 ? obj.level_size_a[l] : obj.level_size_b[l - 4];
+}
+
+/* log2(size of the finest level / size of level l) */
+float level_lod(int l)
+{
+  return l < 4 ? obj.level_lod_a[l] : obj.level_lod_b[l - 4];
+}
+
 vec2 tile_coord(int l, vec2 t)
 {
-  float s = l < 4 ? obj.level_size_a[l] : obj.level_size_b[l - 4];
+  float s = level_size(l);
   return (t * s + 1.0) / (s + 2.0);
 }

@@ -22,10 +22,10 @@ vec3 scheme_level(int l, vec2 t)
 vec3 scheme_cut(int l, vec2 t, float s)
 {
   int n = edge_taps(s);
-  float d = edge_tone(g_dark, s);
+  float d = edge_tone(g_dark, s, l);
   float ink = 0.0;
   for (int k = 0; k < n; k++) {
-    ink += ink_at(l, edge_tap(t, s, k), d);
+    ink += ink_at(l, edge_tap(t, s, k, l), d);
   }
-  return vec3(1.0 - edge_cut(ink / float(n), s));
+  return vec3(1.0 - edge_cut(ink / float(n), s, l));
 }

@@ -20,11 +20,11 @@ vec3 scheme_level(int l, vec2 t)
 vec3 scheme_cut(int l, vec2 t, float s)
 {
   int n = edge_taps(s);
-  float r = volume_r(l, edge_tone(g_dark, s));
+  float r = volume_r(l, edge_tone(g_dark, s, l));
   vec3 c = vec3(0.0);
   for (int k = 0; k < n; k++) {
-    c += fetch_level(l, vec3(tile_coord(l, edge_tap(t, s, k)), r)).rgb;
+    c += fetch_level(l, vec3(tile_coord(l, edge_tap(t, s, k, l)), r)).rgb;
   }
   c /= float(n);
-  return obj.options.w > 0.5 ? c : vec3(1.0 - edge_cut(1.0 - c.r, s));
+  return obj.options.w > 0.5 ? c : vec3(1.0 - edge_cut(1.0 - c.r, s, l));
 }

@@ -35,6 +35,7 @@ import numpy as np
 
 from .. import compat
 from ..core import pack
+from ..render.pipeline import STROKE_SIZE_HEIGHT, stroke_size_factor
 from . import view_curve
 
 GROUP_KEY = "tam_hatching_eevee"  # on the group: format version; marks the add-on's hatching groups
@@ -72,9 +73,11 @@ OUTPUTS = (("Shader", "NodeSocketShader"), ("Color", "NodeSocketColor"), ("Darkn
 # runs without Python script execution.
 # The floors keep a scene without a camera (every variable reads 0) from a division by zero on every
 # frame: the footprint is then 0, as footprint() says.
+# Times the stroke size factor (render.pipeline.stroke_size_factor; Relative = item 0).
 FOOTPRINT_EXPR = (
     "(os if ty == 1 else (sh if fit == 2 else sw) / max(lens, 1e-6))"
     " / max((ry if fit == 2 else (rx if fit == 1 else max(rx, ry))) * pct / 100, 1e-6)"
+    f" * (max(ry * pct / 100 / {STROKE_SIZE_HEIGHT}, 1) if sz == 0 else 1)"
 )
 FOOTPRINT_VARS = (
     ("os", "camera.data.ortho_scale"),
@@ -86,6 +89,7 @@ FOOTPRINT_VARS = (
     ("rx", "render.resolution_x"),
     ("ry", "render.resolution_y"),
     ("pct", "render.resolution_percentage"),
+    ("sz", "tam_hatching.stroke_size"),
 )
 
 
@@ -412,7 +416,9 @@ def revive_drivers(ng: Any, scene: Any) -> None:
 
 
 def footprint(scene: Any) -> tuple[float, bool]:
-    """What the drivers compute (world units per pixel at depth 1, or per pixel for ortho), in Python."""
+    """What the drivers compute (world units per pixel at depth 1, or per pixel for ortho, times the stroke
+    size factor), in Python.
+    """
     cam = scene.camera
     if cam is None or cam.type != "CAMERA":
         return 0.0, False
@@ -426,7 +432,8 @@ def footprint(scene: Any) -> tuple[float, bool]:
         if fit == "HORIZONTAL"
         else max(r.resolution_x, r.resolution_y)
     ) * pct
+    size = stroke_size_factor(getattr(scene, "tam_hatching", None), r.resolution_y * pct)
     if data.type == "ORTHO":
-        return data.ortho_scale / res, True
+        return data.ortho_scale / res * size, True
     sensor = data.sensor_height if fit == "VERTICAL" else data.sensor_width
-    return sensor / data.lens / res, False
+    return sensor / data.lens / res * size, False

@@ -105,7 +105,7 @@ class TamTextures:
     textures: list[Any]  # one per level
     is_color: bool = False
     lut: Any = None  # VOLUME: (LUT_SIZE x L) R32F darkness -> r
-    edge_tones: np.ndarray | None = None  # VOLUME, THRESHOLD: (EDGE_SAMPLES,) lookup tones close up
+    edge_tones: np.ndarray | None = None  # VOLUME, THRESHOLD: (levels, EDGE_SAMPLES) lookup tones close up
     six_tones: np.ndarray | None = None  # BLEND6
     gpu_bytes: int = 0
     extra: dict[str, Any] = field(default_factory=dict)
@@ -165,7 +165,7 @@ def build_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -
                 nbytes += a[..., 0].size
         lut = tone_lut(volume_tones(vp))
         # Colour TAMs are not cut close up (lib_edge.glsl).
-        edge = None if color else pack.volume_edge_tones(vp.levels[0][..., 0])
+        edge = None if color else np.stack([pack.volume_edge_tones(lv[..., 0]) for lv in vp.levels])
         return TamTextures(
             "VOLUME",
             tuple(tam.sizes),

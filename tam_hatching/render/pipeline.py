@@ -902,8 +902,9 @@ class Drawer:
         obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
         return obj_ubo, tex, mod, alpha_images, opaque
 
-    # log2(supersampling): at N x N the resolution a pixel covers 1/N the texels, and one level coarser
-    # per doubling keeps strokes their size in the output pixels.
+    # Added to every object's level bias: log2(supersampling) (at N x N the resolution a pixel covers 1/N
+    # the texels, and one level coarser per doubling keeps strokes their size in the output pixels) plus
+    # log2(stroke_size_factor), set by whoever draws.
     lod_offset = 0.0
 
     def draw_lines(
@@ -1176,6 +1177,20 @@ def _standard_curve() -> Any:
     return standard_curve()
 
 
+STROKE_SIZE_HEIGHT = 480  # pixels: the image height Relative stroke size keeps strokes as drawn at
+
+
+def stroke_size_factor(settings: Any, height: int) -> float:
+    """How many times their own width (strokes: a level's texels; lines: the line width) strokes and lines
+    are drawn in an image ``height`` pixels tall: with Relative stroke size height / 480, as Freestyle
+    scales its Relative line thickness, so that a larger image is the same drawing, sharper; never less
+    than 1 (a stroke narrower than a pixel is grey, not a line).  Absolute: 1.
+    """
+    if getattr(settings, "stroke_size", "RELATIVE") != "RELATIVE":
+        return 1.0
+    return max(height / STROKE_SIZE_HEIGHT, 1.0)
+
+
 def output_size(scene: Any) -> tuple[int, int]:
     r = scene.render
     return max(int(r.resolution_x * r.resolution_percentage / 100), 1), max(
@@ -1224,7 +1239,8 @@ def render_frame(
     for key in [k for k in _RENDER_ARRAYS if k not in drawn]:
         del _RENDER_ARRAYS[key]
     drawer = _RENDER_DRAWER
-    drawer.lod_offset = math.log2(ss)
+    size = stroke_size_factor(s, height)
+    drawer.lod_offset = math.log2(ss * size)
     frame = prepare_lights(depsgraph, items, drawer, screen=(view, w, h))
     ubo = make_scene_ubo(s, view, frame)
     transparent = scene.render.film_transparent
@@ -1237,7 +1253,7 @@ def render_frame(
             fb = gpu.state.active_framebuffer_get()
             fb.clear(color=clear, depth=1.0)
             drawer.draw_items(items, ubo, frame.shadow_texture, frame.curve)
-            drawer.draw_lines(items, view, s, w, h, scale=ss)
+            drawer.draw_lines(items, view, s, w, h, scale=ss * size)
             buf = fb.read_color(0, 0, w, h, 4, 0, "FLOAT")
     finally:
         frame.free()

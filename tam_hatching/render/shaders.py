@@ -134,7 +134,7 @@ def pack_scene_data(
     return data
 
 
-EDGE_VEC4S = (pack.EDGE_SAMPLES + 3) // 4
+EDGE_VEC4S = (pack.EDGE_SAMPLES * MAX_LEVELS + 3) // 4  # a row of lookup tones per level
 OBJECT_DATA_FLOATS = 16 + 16 + 4 * 13 + 12 * MAX_SLOTS + 4 + 4 * EDGE_VEC4S
 
 
@@ -189,8 +189,8 @@ def pack_object_data(
     ``checker_scale``) or "" (none), looked up at ``(source - lo) * inv`` with ``albedo_coords`` = (source
     is the object position, else (UV, 0); lo; inv), see ``pipeline.albedo_coords``.
     ``tile_vary``: (patches on, tile offset u, v, patch seed), see ``pipeline.tile_vary``.
-    ``edge_tones``: (EDGE_SAMPLES,) the darkness the finest level is looked up at close up, for darkness
-    0, 1/32, ... 1 (pack.edge_tones); None: the darkness itself.
+    ``edge_tones``: (levels, EDGE_SAMPLES) the darkness each level is looked up at where it is magnified,
+    for darkness 0, 1/32, ... 1 (pack.edge_tones); None, and levels beyond them: the darkness itself.
     """
     m = np.asarray([list(r) for r in model], dtype=np.float64)
     normal = np.identity(4)
@@ -219,8 +219,11 @@ def pack_object_data(
     data[84 + 8 * MAX_SLOTS : 84 + 12 * MAX_SLOTS] = _per_slot(slot_emission).ravel()
     end = 84 + 12 * MAX_SLOTS
     data[end : end + 4] = tile_vary
-    edge = np.linspace(0.0, 1.0, pack.EDGE_SAMPLES) if edge_tones is None else np.asarray(edge_tones)
-    data[end + 4 : end + 4 + pack.EDGE_SAMPLES] = edge
+    edge = np.tile(np.linspace(0.0, 1.0, pack.EDGE_SAMPLES, dtype=np.float32), (MAX_LEVELS, 1))
+    if edge_tones is not None:
+        rows = np.asarray(edge_tones, np.float32).reshape(-1, pack.EDGE_SAMPLES)
+        edge[: len(rows)] = rows
+    data[end + 4 : end + 4 + edge.size] = edge.ravel()
     return data
 
 

@@ -144,6 +144,7 @@ class TAM_PT_render(_RenderPanel, bpy.types.Panel):
         _prop(col, s, "ink_color")
         _prop(col, s, "tone_from")
         _prop(col, s, "light_scale")
+        _prop(col, s, "stroke_size")
         _prop(col, s, "supersample")
         _prop(col, s, "use_solid_preview")
         note = color_management.ui_note(context.scene)

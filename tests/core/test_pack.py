@@ -93,24 +93,30 @@ def test_magnified_strokes_cut_at_their_lookup_tone_keep_the_tone_and_lose_their
     """
     tam = sample(style, tones=32)
     tp = pack.thresholds(tam)
-    level, lookup = tp.levels[0], tp.edge_tones
-    assert lookup[0] == 0 and (np.diff(lookup) >= 0).all()
-    s = level.shape[1]
-    g = (np.arange(4 * s) + 0.5) / 4 - 0.5
-    points = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
-    errors = []
-    for tone in np.linspace(0.05, 0.95, 37):
-        share = np.clip(pack.evaluate_thresholds(level, tone), 0, 1).mean()
-        at = float(np.interp(tone, np.linspace(0, 1, len(lookup)), lookup))
-        errors.append((pack.magnified_ink(level, at, points) > pack.EDGE_INK).mean() - share)
-        if tone < 0.8:
-            blend = pack.magnified_ink(level, tone, points)
-            inked = blend > 0.15
-            assert ((blend < 0.85) & inked).sum() > 0.5 * inked.sum()  # what a plain magnified lookup shows
-    # Both sides step from column to column, at different tones: each within a column step (1/32), on
-    # average far less (measured: 0.010-0.011 mean, 0.028 at most, under 0.001 overall, both styles).
-    err = np.asarray(errors)
-    assert np.abs(err).max() < 1 / 32 and np.abs(err).mean() < 0.015 and abs(err.mean()) < 0.004
+    assert tp.edge_tones.shape == (len(tam.sizes), pack.EDGE_SAMPLES)  # each level its own
+    worst = []
+    for level, lookup in zip(tp.levels, tp.edge_tones, strict=True):
+        assert lookup[0] == 0 and (np.diff(lookup) >= 0).all()
+        s = level.shape[1]
+        g = (np.arange(4 * s) + 0.5) / 4 - 0.5
+        points = np.stack(np.meshgrid(g, g), axis=-1).reshape(-1, 2)
+        errors = []
+        for tone in np.linspace(0.05, 0.95, 37):
+            share = np.clip(pack.evaluate_thresholds(level, tone), 0, 1).mean()
+            at = float(np.interp(tone, np.linspace(0, 1, len(lookup)), lookup))
+            errors.append((pack.magnified_ink(level, at, points) > pack.EDGE_INK).mean() - share)
+            if tone < 0.8 and s == tam.sizes[0]:
+                blend = pack.magnified_ink(level, tone, points)
+                inked = blend > 0.15
+                assert ((blend < 0.85) & inked).sum() > 0.5 * inked.sum()  # a plain magnified lookup
+        # Both sides step from column to column, at different tones: each within about a column step
+        # (1/32), on average far less.  Measured, both styles: finest level 0.028 at most, 0.010-0.011
+        # mean, under 0.001 overall; the 32-texel level (1024 texels) 0.036 at most, 0.013 mean.
+        err = np.asarray(errors)
+        print(s, np.abs(err).max().round(4), np.abs(err).mean().round(4), err.mean().round(4))
+        worst.append(np.abs(err).max())
+        assert np.abs(err).mean() < 0.015 and abs(err.mean()) < 0.004
+    assert worst[0] < 1 / 32 and max(worst) < 0.04
 
 
 @pytest.mark.parametrize("style", ["hatch", "stipple", "chalk"])

@@ -160,3 +160,88 @@ def test_colour_tams_keep_their_colours_close_up(bpy_run, tmp_path, tmp_path_fac
     }
     print({k: v.round(1) for k, v in mean.items()})
     assert np.abs(mean["VOLUME 4"] - mean["VOLUME 1"]).max() < 8
+
+
+STILL = r"""
+import sys
+
+import tam_hatching
+from tam_hatching import demo_scene
+
+out = sys.argv[1]
+tam_hatching.register()
+scene = demo_scene.build(frames=48, resolution=(640, 480))
+scene.render.image_settings.file_format = "PNG"
+scene.frame_set(scene.frame_start + 23)  # the demo's schemes still, under the fixed lighting above
+scene.tam_hatching.tone_from = "SIMPLE"
+bpy.data.objects["Key"].data.energy = 1.0
+bpy.data.objects["Fill"].data.energy = 0.3
+meshes = [obj for obj in scene.objects if obj.type == "MESH"]
+res = {}
+for mode, pct, scheme in (
+    ("RELATIVE", 100, "THRESHOLD"),
+    ("RELATIVE", 200, "THRESHOLD"),
+    ("RELATIVE", 200, "VOLUME"),
+    ("RELATIVE", 200, "BLEND6"),
+    ("ABSOLUTE", 200, "THRESHOLD"),
+):
+    scene.tam_hatching.stroke_size = mode
+    scene.render.resolution_percentage = pct
+    for obj in meshes:
+        obj.tam_hatching.scheme = scheme
+    scene.render.filepath = f"{out}/{mode}_{pct}_{scheme}.png"
+    bpy.ops.render.render(write_still=True)
+    res[f"{mode} {pct} {scheme}"] = scene.render.filepath
+emit(res)
+"""
+
+
+def test_the_schemes_still_twice_the_size_is_the_same_drawing_with_crisp_strokes(bpy_run, tmp_path):
+    """The demo's schemes still is rendered at twice the frame size.  With Relative stroke size (the
+    default) strokes are drawn twice as wide there, a level's texels two pixels across, so the volume and
+    threshold schemes cut them (lib_edge.glsl): the same drawing as at the frame size, sharper, with solid
+    strokes, and the six-tone blend's strokes grey beside them, as in the paper's Figure 4.  With Absolute
+    stroke size the larger still draws finer strokes instead, mostly edge.
+    """
+    paths = bpy_run(STILL, args=[str(tmp_path)]).result
+    share = {k: measure.mid_grey_share(np.asarray(Image.open(p).convert("L"))) for k, p in paths.items()}
+    dark = {k: darkness(p) for k, p in paths.items()}
+    small = dark["RELATIVE 100 THRESHOLD"]
+
+    def halved(d):  # a 2x still, averaged 2 x 2 down to the frame size
+        return d.reshape(d.shape[0] // 2, 2, d.shape[1] // 2, 2).mean(axis=(1, 3))
+
+    models = small > 0.05  # around the models (the paper is white)
+    models |= np.roll(models, 3, 0) | np.roll(models, -3, 0) | np.roll(models, 3, 1) | np.roll(models, -3, 1)
+
+    def strokes(d):  # the strokes without the light and shade: less the mean of 7 x 7 pixels around
+        shifted = [np.roll(d, (y, x), (0, 1)) for y in range(-3, 4) for x in range(-3, 4)]
+        return (d - np.mean(shifted, axis=0))[models]
+
+    same = {
+        k: float(np.corrcoef(strokes(halved(d)), strokes(small))[0, 1]) for k, d in dark.items() if "200" in k
+    }
+    tone = {k: float(halved(d)[models].mean()) for k, d in dark.items() if "200" in k}
+    print(
+        {k: round(v, 3) for k, v in share.items()},
+        "against the frame size:",
+        {k: round(v, 3) for k, v in same.items()},
+    )
+    print(
+        "darkness around the models:",
+        round(float(small[models].mean()), 4),
+        {k: round(v, 4) for k, v in tone.items()},
+    )
+    for scheme in ("THRESHOLD", "VOLUME"):
+        assert share[f"RELATIVE 200 {scheme}"] <= 0.35  # 0.54 at the frame size (strokes there are edge)
+        assert share["RELATIVE 200 BLEND6"] >= 1.5 * share[f"RELATIVE 200 {scheme}"]
+        assert abs(tone[f"RELATIVE 200 {scheme}"] - small[models].mean()) < 0.01  # the tone kept
+    # The same drawing: the larger still's strokes, brought down to the frame size, are the frame-size
+    # still's; Absolute draws other, finer strokes.
+    # (Measured, strokes' correlation with the frame-size still's: 0.85 Relative, 0.73 Absolute, whose finer
+    # levels hold the coarser ones' strokes too: TAM levels nest.)
+    assert (
+        same["RELATIVE 200 THRESHOLD"] > 0.8
+        and same["ABSOLUTE 200 THRESHOLD"] < same["RELATIVE 200 THRESHOLD"] - 0.06
+    )
+    assert share["ABSOLUTE 200 THRESHOLD"] > 0.38  # finer strokes, mostly edge (the cut is not what does it)

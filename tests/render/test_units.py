@@ -101,16 +101,20 @@ def test_scene_and_object_buffer_layout():
         0.0,
         (64, 32),
         tile_vary=(1, 0.25, 0.5, 9),
-        edge_tones=np.linspace(0.0, 0.5, pack.EDGE_SAMPLES),
+        edge_tones=[np.linspace(0.0, 0.5, pack.EDGE_SAMPLES), np.linspace(0.0, 0.7, pack.EDGE_SAMPLES)],
     )
     assert obj.size == shaders.OBJECT_DATA_FLOATS and obj.size * 4 % 16 == 0
     assert list(obj[48:50]) == [64.0, 32.0] and list(obj[56:58]) == [0.0, 1.0]  # sizes, lods
-    edge = -4 * shaders.EDGE_VEC4S  # the edge tones, the last vec4s (the samples, then zeros)
+    # The edge tones are the last vec4s: a row per level (levels not given: the darkness itself), zeros.
+    edge, n = -4 * shaders.EDGE_VEC4S, pack.EDGE_SAMPLES
     assert list(obj[edge - 4 : edge]) == [1.0, 0.25, 0.5, 9.0]  # tile_vary
-    assert obj[edge : edge + pack.EDGE_SAMPLES] == pytest.approx(np.linspace(0.0, 0.5, pack.EDGE_SAMPLES))
-    assert not obj[edge + pack.EDGE_SAMPLES :].any()
+    assert obj[edge : edge + n] == pytest.approx(np.linspace(0.0, 0.5, n))
+    assert obj[edge + n : edge + 2 * n] == pytest.approx(np.linspace(0.0, 0.7, n))
+    identity = np.tile(np.linspace(0.0, 1.0, n), shaders.MAX_LEVELS)
+    assert obj[edge + 2 * n : edge + shaders.MAX_LEVELS * n] == pytest.approx(identity[2 * n :])
+    assert not obj[edge + shaders.MAX_LEVELS * n :].any()
     plain = shaders.pack_object_data(np.identity(4), (1, 0, 0, 1), (1, 1, 0, 0), (1, 0, 0, 0), 0.0, (64,))
-    assert plain[edge : edge + pack.EDGE_SAMPLES] == pytest.approx(np.linspace(0.0, 1.0, pack.EDGE_SAMPLES))
+    assert plain[edge : edge + shaders.MAX_LEVELS * n] == pytest.approx(identity)
     # Scene model: light colour row, world SH, tone model; per-slot albedo (Blender's grey by default).
     light = scene_tone.SceneLight("AREA", (0, 0, 1), (0, 0, -1), 2.0, color=(0.5, 0.25, 1.0))
     light.axis_x, light.axis_y = (0.5, 0, 0), (0, 0.25, 0)
