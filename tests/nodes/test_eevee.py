@@ -478,6 +478,17 @@ bpy.context.view_layer.update()
 res["ortho"] = [group.nodes["Footprint"].outputs[0].default_value, 3.0 / 96,
                 group.nodes["Orthographic"].outputs[0].default_value]
 cam.data.type = "PERSP"
+# Relative stroke size: an image 960 pixels tall draws strokes twice as wide (the footprint doubles).
+res["stroke_size"] = {}
+for mode in ("RELATIVE", "ABSOLUTE"):
+    scene.tam_hatching.stroke_size = mode
+    scene.render.resolution_x, scene.render.resolution_y = 1280, 960
+    bpy.context.view_layer.update()
+    foot = group.nodes["Footprint"].outputs[0].default_value
+    res["stroke_size"][mode] = [foot, eevee_group.footprint(scene)[0]]
+scene.tam_hatching.stroke_size = "RELATIVE"
+scene.render.resolution_x, scene.render.resolution_y = 96, 128
+bpy.context.view_layer.update()
 
 
 def image_digest():
@@ -541,6 +552,13 @@ def test_eevee_bad_input(tmp_path, tmp_path_factory, blender_user_dirs):
         36 / 85 / 96, rel=1e-6
     )
     assert r["ortho"][0] == pytest.approx(r["ortho"][1], rel=1e-5) and r["ortho"][2] == 1.0
+    relative, absolute = r["stroke_size"]["RELATIVE"], r["stroke_size"]["ABSOLUTE"]
+    assert relative[0] == pytest.approx(relative[1], rel=1e-5) and absolute[0] == pytest.approx(
+        absolute[1], rel=1e-5
+    )
+    assert absolute[0] == pytest.approx(36 / 85 / 1280, rel=1e-5) and relative[0] == pytest.approx(
+        2 * absolute[0]
+    )
     assert r["density"][1] == pytest.approx(r["density"][0] * 0.5, rel=1e-6)
     assert r["images_same_names"] and r["images_changed"]
     assert "was deleted" in r["status"] and r["images_kept"]
