@@ -241,18 +241,9 @@ def volume_edge_tones(
     TAMs nest, so a point's blend only rises along the tone axis: it is cut from the one place where it
     passes EDGE_INK (measured once per point, not at every lookup darkness).
     """
-    n_slices, size = light.shape[0], light.shape[1]
-    texels = np.ascontiguousarray(light.reshape(n_slices, -1).T)  # (s * s, T): a texel's slices together
-    ink = np.zeros((points, n_slices), np.float32)
-    for q in _tap_points(size, seed, points):
-        i0 = np.floor(q).astype(np.int64)
-        fx, fy = (q - i0).astype(np.float32).T
-        x0, y0 = i0[:, 0] % size, i0[:, 1] % size
-        x1, y1 = (x0 + 1) % size, (y0 + 1) % size
-        for y, x, w in ((y0, x0, (1 - fx) * (1 - fy)), (y0, x1, fx * (1 - fy)), (y1, x0, (1 - fx) * fy)):
-            ink += texels[y * size + x] * (w[:, None] / 4.0)
-        ink += texels[y1 * size + x1] * ((fx * fy)[:, None] / 4.0)
-    blend = np.concatenate([np.zeros((points, 1), np.float32), 1.0 - ink / 255.0], axis=1)  # the paper slice
+    texels = np.ascontiguousarray(np.moveaxis(light, 0, -1))  # (s, s, T) uint8: a texel's slices together
+    light_at = sum(_bilinear(texels, q) for q in _tap_points(light.shape[1], seed, points)) / 4.0
+    blend = np.concatenate([np.zeros((points, 1), np.float32), 1.0 - light_at / 255.0], axis=1)  # paper slice
     blend = np.maximum.accumulate(blend, axis=1)
     above = blend > EDGE_INK
     passes = above[:, -1]

@@ -875,7 +875,7 @@ class Drawer:
         options = (
             1.0 if it.per_pixel else 0.0,
             0.0 if it.arrays.has_uv else 1.0,
-            it.lod_bias + self.lod_offset,
+            it.lod_bias + math.log2(self.scale),
             1.0 if tex.is_color else 0.0,
         )
         data = shaders.pack_object_data(
@@ -902,10 +902,14 @@ class Drawer:
         obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
         return obj_ubo, tex, mod, alpha_images, opaque
 
-    # Added to every object's level bias: log2(supersampling) (at N x N the resolution a pixel covers 1/N
-    # the texels, and one level coarser per doubling keeps strokes their size in the output pixels) plus
-    # log2(stroke_size_factor), set by whoever draws.
-    lod_offset = 0.0
+    # Pixels drawn per output pixel of stroke or line width: supersampling (at N x N the resolution a
+    # pixel covers 1/N the texels, and one level coarser per doubling keeps strokes their size in the
+    # output) times the stroke size factor.  Its log2 is added to every object's level bias.
+    scale = 1.0
+
+    def size_for(self, settings: Any, height: int, supersample: int = 1) -> None:
+        """Strokes and lines for an image ``height`` output pixels tall, drawn at ``supersample`` x."""
+        self.scale = supersample * stroke_size_factor(settings, height)
 
     def draw_lines(
         self,
@@ -914,7 +918,6 @@ class Drawer:
         settings: Any,
         width: int,
         height: int,
-        scale: float = 1.0,
         linear_output: bool = False,
         curve: Any = None,
     ) -> int:
@@ -966,7 +969,7 @@ class Drawer:
             gpu.matrix.load_matrix(view.view)
             gpu.matrix.load_projection_matrix(view.proj)
             shader.uniform_float("viewportSize", (float(width), float(height)))
-            shader.uniform_float("lineWidth", float(settings.line_width) * scale)
+            shader.uniform_float("lineWidth", float(settings.line_width) * self.scale)
             shader.uniform_float("color", tuple(float(c) for c in color))
             batch.draw(shader)
         gpu.state.blend_set("NONE")
@@ -1239,8 +1242,7 @@ def render_frame(
     for key in [k for k in _RENDER_ARRAYS if k not in drawn]:
         del _RENDER_ARRAYS[key]
     drawer = _RENDER_DRAWER
-    size = stroke_size_factor(s, height)
-    drawer.lod_offset = math.log2(ss * size)
+    drawer.size_for(s, height, ss)
     frame = prepare_lights(depsgraph, items, drawer, screen=(view, w, h))
     ubo = make_scene_ubo(s, view, frame)
     transparent = scene.render.film_transparent
@@ -1253,7 +1255,7 @@ def render_frame(
             fb = gpu.state.active_framebuffer_get()
             fb.clear(color=clear, depth=1.0)
             drawer.draw_items(items, ubo, frame.shadow_texture, frame.curve)
-            drawer.draw_lines(items, view, s, w, h, scale=ss * size)
+            drawer.draw_lines(items, view, s, w, h)
             buf = fb.read_color(0, 0, w, h, 4, 0, "FLOAT")
     finally:
         frame.free()

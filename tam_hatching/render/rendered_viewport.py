@@ -14,7 +14,6 @@ render: with 'Standard' it shows the exact paper and ink values.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -111,15 +110,12 @@ def draw_view(state: ViewState, depsgraph: Any, view: eng.View, width: int, heig
     frame = state.frame or eng.FrameLights([])
     ubo = eng.make_scene_ubo(s, view, frame, linear_output=True)
     paper = eng.display_to_linear([(*s.paper_color, 1.0)], curve=frame.curve)[0]
-    size = eng.stroke_size_factor(s, height)  # the viewport as an image of its height
-    state.drawer.lod_offset = math.log2(size)
+    state.drawer.size_for(s, height)  # the viewport as an image of its height
     with off.bind():
         fb = gpu.state.active_framebuffer_get()
         fb.clear(color=tuple(float(c) for c in paper), depth=1.0)
         state.drawer.draw_items(state.items, ubo, frame.shadow_texture, frame.curve)
-        state.drawer.draw_lines(
-            state.items, view, s, width, height, scale=size, linear_output=True, curve=frame.curve
-        )
+        state.drawer.draw_lines(state.items, view, s, width, height, linear_output=True, curve=frame.curve)
     return off
 
 

@@ -24,7 +24,6 @@ runs headless, ``draw_preview`` inside ``GPUOffScreen.bind()``, once a render ha
 from __future__ import annotations
 
 import logging
-import math
 import threading
 from dataclasses import dataclass, field
 from typing import Any
@@ -236,12 +235,11 @@ def draw_preview(
     ubo = eng.make_scene_ubo(s, view, frame, linear_output=linear_output)
     saved = gpu.state.depth_test_get(), gpu.state.depth_mask_get(), gpu.state.blend_get()
     gpu.state.blend_set("NONE")
-    size = eng.stroke_size_factor(s, height)  # the viewport as an image of its height
-    state.cache.drawer.lod_offset = math.log2(size)
+    state.cache.drawer.size_for(s, height)  # the viewport as an image of its height
     try:
         state.cache.drawer.draw_items(items, ubo, frame.shadow_texture, frame.curve)
         state.cache.drawer.draw_lines(
-            items, view, s, width, height, scale=size, linear_output=linear_output, curve=frame.curve
+            items, view, s, width, height, linear_output=linear_output, curve=frame.curve
         )
     finally:
         gpu.state.depth_test_set(saved[0])
