@@ -30,15 +30,31 @@ f12 = render_png(f"{out}/f12.png")  # also gives this process a GPU context
 dg = bpy.context.evaluated_depsgraph_get()
 state = viewport.ViewState()
 viewport.update_state(state, dg, first=True)
-off = viewport.draw_view(state, dg, pipeline.camera_view(dg, scene.camera, 96, 96), 96, 96)
-with off.bind():
-    buf = gpu.state.active_framebuffer_get().read_color(0, 0, 96, 96, 4, 0, "FLOAT")
-buf.dimensions = 96 * 96 * 4
-lin = np.clip(np.asarray(buf, np.float32).reshape(96, 96, 4)[::-1, :, :3], 0.0, 1.0)
-shown = np.where(lin <= 0.0031308, lin * 12.92, 1.055 * lin ** (1 / 2.4) - 0.055)  # Standard view
 from PIL import Image
-ref = np.asarray(Image.open(f12).convert("RGB"), np.float64) / 255.0
-result = {"max_diff": float(np.abs(shown - ref).max())}
+
+
+def viewport_diff(n, f12):  # largest difference of the viewport drawn n x n and the F12 render at n x n
+    off = viewport.draw_view(state, dg, pipeline.camera_view(dg, scene.camera, n, n), n, n)
+    with off.bind():
+        buf = gpu.state.active_framebuffer_get().read_color(0, 0, n, n, 4, 0, "FLOAT")
+    buf.dimensions = n * n * 4
+    lin = np.clip(np.asarray(buf, np.float32).reshape(n, n, 4)[::-1, :, :3], 0.0, 1.0)
+    shown = np.where(lin <= 0.0031308, lin * 12.92, 1.055 * lin ** (1 / 2.4) - 0.055)  # Standard view
+    ref = np.asarray(Image.open(f12).convert("RGB"), np.float64) / 255.0
+    return float(np.abs(shown - ref).max())
+
+
+result = {"max_diff": viewport_diff(96, f12)}
+# 960 pixels tall, Relative stroke size draws strokes twice as wide: the viewport as the render.
+scene.render.resolution_x = scene.render.resolution_y = 960
+bpy.context.view_layer.update()
+viewport.update_state(state, dg)  # as view_update does: the suns' shadow maps follow the output size
+result["max_diff_960"] = viewport_diff(960, render_png(f"{out}/f12_960.png"))
+scene.tam_hatching.stroke_size = "ABSOLUTE"
+bpy.context.view_layer.update()
+result["absolute_against_relative"] = viewport_diff(960, f"{out}/f12_960.png")
+scene.tam_hatching.stroke_size = "RELATIVE"
+scene.render.resolution_x = scene.render.resolution_y = 96
 
 # Updates arrive through the depsgraph (as view_update gets them).
 before = {k[0]: id(v) for k, v in state.arrays.items()}
@@ -66,6 +82,7 @@ def test_viewport_matches_render_and_caches(tmp_path, blender_user_dirs):
     r = run_bpy(VIEWPORT, args=[str(tmp_path)], user_dirs=blender_user_dirs).result
     print(r)
     assert r["max_diff"] <= 1.0 / 255.0
+    assert r["max_diff_960"] <= 1.0 / 255.0 and r["absolute_against_relative"] > 0.5  # strokes differ
     assert r["moved_same_arrays"] == {"Sphere": True, "Cube": True}  # a move re-reads nothing
     assert r["moved_same_batches"] == {"Sphere": True, "Cube": True}
     assert sorted(r["moved_x"]) == [0.3, 1.5]
