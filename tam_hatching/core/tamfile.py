@@ -3,6 +3,11 @@
 Layout: `tam.json` (format name and version, sizes, style and its parameters, seed, palette, name),
 `tones.npy`, `images/L<size>.npy` per level, and the stroke list under `strokes/`. Entries carry a fixed
 timestamp so the same TAM always gives the same bytes.
+
+Version 2 stores each level's tone stack as differences from the tone before (modulo 256): a tone is the
+one before plus a few strokes, so the differences are mostly zero, which deflate packs tightly; version 1
+stored the images themselves, and deflate's 32 KiB window cannot see the previous tone of a 256 px
+level (64 KiB), so a 64-tone 256 px TAM took 3.7 MB instead of 1.1 MB. Both versions are read.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ from .strokes import StrokeArrays
 from .tam import Tam
 
 FORMAT = "tam_hatching.tam"
-VERSION = 1
+VERSION = 2
 _STAMP = (1980, 1, 1, 0, 0, 0)
 _STROKE_FIELDS = ("offsets", "points", "widths", "opacity", "colors")
 
@@ -29,6 +34,18 @@ def _npy(arr: np.ndarray) -> bytes:
     buf = io.BytesIO()
     np.save(buf, np.ascontiguousarray(arr), allow_pickle=False)
     return buf.getvalue()
+
+
+def _tone_deltas(stack: np.ndarray) -> np.ndarray:
+    out = np.array(stack, dtype=np.uint8, copy=True)
+    np.subtract(stack[1:], stack[:-1], out=out[1:])  # uint8: wraps modulo 256, exactly invertible
+    return out
+
+
+def _tone_stack(deltas: np.ndarray) -> np.ndarray:
+    if deltas.dtype != np.uint8:
+        raise TypeError(f"tone differences must be uint8, got {deltas.dtype}")
+    return np.cumsum(deltas, axis=0, dtype=np.uint8)
 
 
 def to_bytes(tam: Tam) -> bytes:
@@ -50,7 +67,7 @@ def to_bytes(tam: Tam) -> bytes:
         "tones.npy": _npy(tam.tones),
     }
     for size, img in zip(tam.sizes, tam.images, strict=True):
-        entries[f"images/L{size}.npy"] = _npy(img)
+        entries[f"images/L{size}.npy"] = _npy(_tone_deltas(img))
     if tam.strokes is not None and tam.stroke_columns is not None:  # header["has_strokes"]
         for name in _STROKE_FIELDS:
             entries[f"strokes/{name}.npy"] = _npy(getattr(tam.strokes, name))
@@ -93,6 +110,7 @@ def from_bytes(data: bytes, source: str = "data") -> Tam:
                 return np.load(io.BytesIO(zf.read(name)), allow_pickle=False)
 
             sizes = tuple(int(s) for s in header["sizes"])
+            image = (lambda a: a) if version < 2 else _tone_stack
             strokes = columns = None
             if header.get("has_strokes"):
                 strokes = StrokeArrays(
@@ -103,7 +121,7 @@ def from_bytes(data: bytes, source: str = "data") -> Tam:
             return Tam(
                 sizes=sizes,
                 tones=arr("tones.npy"),
-                images=[arr(f"images/L{s}.npy") for s in sizes],
+                images=[image(arr(f"images/L{s}.npy")) for s in sizes],
                 style=str(header.get("style", "custom")),
                 params=dict(header.get("params") or {}),
                 seed=int(header.get("seed", 0)),

@@ -92,3 +92,53 @@ def test_failed_save_keeps_the_old_file(tmp_path, monkeypatch):
     monkeypatch.undo()
     assert path.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.tam"]  # no half file left beside it
+
+
+def _entries(data: bytes) -> dict[str, bytes]:
+    with zipfile.ZipFile(io.BytesIO(data)) as zf:
+        return {name: zf.read(name) for name in zf.namelist()}
+
+
+def _zip(entries: dict[str, bytes]) -> bytes:
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zf:
+        for name, body in entries.items():
+            zf.writestr(name, body)
+    return out.getvalue()
+
+
+def test_version_1_files_with_their_images_stored_as_they_are_still_read():
+    tam = sample("hatch")
+    entries = _entries(tamfile.to_bytes(tam))
+    header = json.loads(entries["tam.json"])
+    header["format_version"] = 1
+    entries["tam.json"] = json.dumps(header).encode()
+    for size, img in zip(tam.sizes, tam.images, strict=True):
+        buf = io.BytesIO()
+        np.save(buf, img, allow_pickle=False)
+        entries[f"images/L{size}.npy"] = buf.getvalue()
+    back = tamfile.from_bytes(_zip(entries))
+    for a, b in zip(tam.images, back.images, strict=True):
+        assert np.array_equal(a, b)
+
+
+def test_a_256_px_level_is_stored_in_a_fraction_of_its_pixels():
+    """A tone is the one before plus a few strokes: stored as that difference, a 256 px level of 24 tones
+    takes under a third of its 1.5 MB (0.24; stored as images, deflate kept 0.74 of them: its window is
+    shorter than one tone; the default's 64 tones, closer together, take 0.11).
+    """
+    tam = sample("hatch", tones=24, sizes=(256,))
+    with zipfile.ZipFile(io.BytesIO(tamfile.to_bytes(tam))) as zf:
+        info = zf.getinfo("images/L256.npy")
+    raw = tam.images[0].nbytes
+    assert info.compress_size < 0.33 * raw, (info.compress_size, raw)
+
+
+def test_damaged_tone_differences_are_refused():
+    entries = _entries(tamfile.to_bytes(sample("hatch")))
+    name = next(n for n in entries if n.startswith("images/"))
+    buf = io.BytesIO()
+    np.save(buf, np.zeros((2, 2), np.float32), allow_pickle=False)
+    entries[name] = buf.getvalue()
+    with pytest.raises(ValueError, match="damaged"):
+        tamfile.from_bytes(_zip(entries))
