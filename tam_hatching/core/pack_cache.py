@@ -138,3 +138,19 @@ def six_tone(tam: Tam, folder: Path | None = None) -> pack.SixPack:
     stored = {f"level{i}": a for i, a in enumerate(sp.levels)}
     _save(path, {**stored, "tones": sp.tones, "columns": sp.columns})
     return sp
+
+
+def volume_edge_tones(tam: Tam, vp: pack.VolumePack, folder: Path | None = None) -> np.ndarray:
+    """(levels, EDGE_SAMPLES) ``pack.volume_edge_tones`` of a grey volume pack of `tam`, through the cache in
+    ``folder`` (None: no cache): measuring them reads every slice (a third of a second at 512 px).
+    """
+    if folder is None:
+        return np.stack([pack.volume_edge_tones(lv[..., 0]) for lv in vp.levels])
+    path = Path(folder) / f"volume-edges-{_key('volume_edges', tam, (vp.layout,))}.npz"
+    arrays = _load(path) if path.exists() else None
+    shape = (len(tam.sizes), pack.EDGE_SAMPLES)
+    if arrays is not None and "edge_tones" in arrays and arrays["edge_tones"].shape == shape:
+        return arrays["edge_tones"]
+    edge = np.stack([pack.volume_edge_tones(lv[..., 0]) for lv in vp.levels])
+    _save(path, {"edge_tones": edge})
+    return edge

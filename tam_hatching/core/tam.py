@@ -64,9 +64,11 @@ def check_sizes(sizes: Sequence[int]) -> tuple[int, ...]:
 
 def darkness(images: np.ndarray, color: bool) -> np.ndarray:
     """Mean darkness of uint8 images (..., s, s) grey or (..., s, s, 3) colour: 0 = paper, 1 = ink."""
-    img = images.astype(np.float64) / 255.0
-    light = luma(img) if color else img
-    return 1.0 - light.mean(axis=(-2, -1))
+    axes = (-3, -2) if color else (-2, -1)
+    n = images.shape[axes[0]] * images.shape[axes[1]]
+    # Integer sums: exact, and no float copy of the images (64 MB per 512 px level of 64 tones).
+    mean = images.sum(axis=axes, dtype=np.uint64) / (255.0 * n)
+    return 1.0 - (luma(mean) if color else mean)
 
 
 @dataclass

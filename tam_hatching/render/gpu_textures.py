@@ -42,9 +42,8 @@ def _flip_rows(a: np.ndarray, h_axis: int) -> np.ndarray:
 
 def slice_darkness(stack: np.ndarray) -> np.ndarray:
     """Mean darkness (1 - value/255, Rec. 709 luma for RGB) of each slice of a (T, s, s, C) uint8 stack."""
-    v = stack.astype(np.float64) / 255.0
-    light = v[..., 0] if v.shape[-1] == 1 else v[..., :3] @ LUMA
-    return 1.0 - light.mean(axis=(1, 2))
+    mean = stack.sum(axis=(1, 2), dtype=np.uint64) / (255.0 * stack.shape[1] * stack.shape[2])  # (T, C)
+    return 1.0 - (mean[:, 0] if mean.shape[-1] == 1 else mean[:, :3] @ LUMA)
 
 
 def volume_arrays(vp: Any) -> list[np.ndarray]:
@@ -165,7 +164,7 @@ def build_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -
                 nbytes += a[..., 0].size
         lut = tone_lut(volume_tones(vp))
         # Colour TAMs are not cut close up (lib_edge.glsl).
-        edge = None if color else np.stack([pack.volume_edge_tones(lv[..., 0]) for lv in vp.levels])
+        edge = None if color else pack_cache.volume_edge_tones(tam, vp, folder=_pack_folder())
         return TamTextures(
             "VOLUME",
             tuple(tam.sizes),

@@ -76,3 +76,17 @@ def test_six_tone_from_the_file(tam, tmp_path):
         assert np.array_equal(sp.tones, fresh.tones) and np.array_equal(sp.columns, fresh.columns)
         assert all(np.array_equal(a, b) for a, b in zip(sp.levels, fresh.levels, strict=True))
     assert len(list(tmp_path.glob("six-*.npz"))) == 1
+
+
+def test_volume_lookup_tones_come_from_the_file_and_a_wrong_one_is_measured_again(tam, tmp_path):
+    vp = pack.volume(tam)
+    fresh = np.stack([pack.volume_edge_tones(lv[..., 0]) for lv in vp.levels])
+    first = pack_cache.volume_edge_tones(tam, vp, folder=tmp_path)
+    assert np.array_equal(first, fresh)
+    (path,) = tmp_path.glob("volume-edges-*.npz")
+    np.savez(path, edge_tones=fresh + 0.25)  # well-formed: read back as it is
+    assert np.array_equal(pack_cache.volume_edge_tones(tam, vp, folder=tmp_path), fresh + 0.25)
+    np.savez(path, edge_tones=fresh[:1])  # one row short: measured again and replaced
+    assert np.array_equal(pack_cache.volume_edge_tones(tam, vp, folder=tmp_path), fresh)
+    assert np.array_equal(pack_cache.volume_edge_tones(tam, vp, folder=tmp_path), fresh)
+    assert np.array_equal(pack_cache.volume_edge_tones(tam, vp, folder=None), fresh)
