@@ -132,7 +132,8 @@ def thresholds(tam: Tam, seed: int = 0, bins: int = MAX_BINS, power: float = BIN
         mids = transition_tones(level_tones(dark))
         xq = np.clip(np.rint(mids * 255), 1, 255).astype(np.uint8)  # 0 would ink blank paper at tone 0
         col_bin = np.clip(np.searchsorted(edges, mids, side="right") - 1, 0, bins - 1)
-        steps = np.diff(dark, axis=0, prepend=0)  # >= 0: TAM images nest
+        steps = dark.copy()  # >= 0: TAM images nest (np.diff's prepend would widen it to int64)
+        steps[1:] -= dark[:-1]
         if steps.min() < 0:
             raise ValueError(f"level {size}: a texel gets lighter toward darker tones (TAM does not nest)")
         x = np.zeros((MAX_BINS, size, size), np.uint8)
