@@ -122,7 +122,9 @@ def build(frames: int = FRAMES, resolution: tuple[int, int] = (640, 480)) -> Any
         suzanne.data.uv_layers.remove(suzanne.data.uv_layers[0])
     s = suzanne.tam_hatching
     s.scheme = "VOLUME"
-    s.stroke_scale = 0.75  # tiles per unit: big enough tiles that the fine levels (long strokes) show
+    # Tiles per unit: big enough tiles that the fine levels (long strokes) show (the 512 px default TAM at
+    # 0.375 has the texels per unit that the 256 px one had at 0.75, over tiles twice as wide).
+    s.stroke_scale = 0.375
 
     bpy.ops.mesh.primitive_uv_sphere_add(segments=64, ring_count=32, radius=1.0, location=(1.4, 0.3, 0.0))
     globe = bpy.context.active_object
@@ -131,7 +133,7 @@ def build(frames: int = FRAMES, resolution: tuple[int, int] = (640, 480)) -> Any
     bpy.ops.object.shade_smooth()
     g = globe.tam_hatching
     g.scheme = "THRESHOLD"
-    g.stroke_scale = 1.1
+    g.stroke_scale = 0.55
     g.modulation_image = _packed_image("Globe Map", globe_map())
     g.modulation_uv_map = globe.data.uv_layers.active.name
     _keyframes(

@@ -22,7 +22,14 @@ from .core.bake import BakeError
 from .core.generate import Cancelled
 from .core.tam import MAX_SIZE, MAX_TONES, MIN_SIZE
 from .nodes import assets as tam_assets
-from .preferences import DEFAULT_CANDIDATE_COUNT, DEFAULT_TAM_RESOLUTION, DEFAULT_TONE_COUNT, get_preferences
+from .preferences import (
+    DEFAULT_BAKE_RESOLUTION,
+    DEFAULT_CANDIDATE_COUNT,
+    DEFAULT_LEVELS,
+    DEFAULT_TAM_RESOLUTION,
+    DEFAULT_TONE_COUNT,
+    get_preferences,
+)
 
 # Every report of this add-on's operators, newest last: scripts (and tests) can read what happened.
 REPORTS: list[tuple[str, str]] = []
@@ -39,12 +46,14 @@ def _report(op: bpy.types.Operator, level: str, message: str) -> None:
     del REPORTS[:-_MAX_REPORTS]
 
 
-def _defaults(context: bpy.types.Context) -> tuple[int, int, int]:
-    """(tones, finest resolution, candidates) from the add-on's preferences."""
+def _defaults(context: bpy.types.Context, bake: bool = False) -> tuple[int, int, int]:
+    """(tones, finest resolution, candidates) from the add-on's preferences (`bake`: a drawing's)."""
     prefs = get_preferences(context)
     if prefs is None:
-        return DEFAULT_TONE_COUNT, DEFAULT_TAM_RESOLUTION, DEFAULT_CANDIDATE_COUNT
-    return prefs.tone_count, prefs.tam_resolution, prefs.candidate_count
+        resolution = DEFAULT_BAKE_RESOLUTION if bake else DEFAULT_TAM_RESOLUTION
+        return DEFAULT_TONE_COUNT, resolution, DEFAULT_CANDIDATE_COUNT
+    resolution = prefs.bake_resolution if bake else prefs.tam_resolution
+    return prefs.tone_count, resolution, prefs.candidate_count
 
 
 def _selected_targets(context: bpy.types.Context) -> list[Any]:
@@ -129,11 +138,11 @@ def tones_property(description: str) -> Any:
     )
 
 
-def resolution_property(description: str) -> Any:
+def resolution_property(description: str, default: int = DEFAULT_TAM_RESOLUTION) -> Any:
     """The Resolution (finest level size) option of an operator that makes a TAM."""
     return IntProperty(
         name="Resolution",
-        default=DEFAULT_TAM_RESOLUTION,
+        default=default,
         min=MIN_SIZE,
         max=MAX_SIZE,
         subtype="PIXEL",
@@ -142,9 +151,9 @@ def resolution_property(description: str) -> Any:
     )
 
 
-def levels_property(description: str) -> Any:
+def levels_property(description: str, default: int = DEFAULT_LEVELS) -> Any:
     """The Levels option of an operator that makes a TAM."""
-    return IntProperty(name="Levels", default=4, min=1, max=8, description=description)
+    return IntProperty(name="Levels", default=default, min=1, max=8, description=description)
 
 
 class _JobOperator:

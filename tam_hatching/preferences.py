@@ -6,6 +6,7 @@ import bpy
 from bpy.props import IntProperty
 
 from .core.generate import DEFAULT_CANDIDATES, DEFAULT_SIZES, MAX_CANDIDATES
+from .core.replay import BAKE_SIZES
 from .core.tam import MAX_SIZE, MAX_TONES, MIN_SIZE
 
 # Blender finds an add-on's preferences by the add-on's module name. This file sits directly in
@@ -15,6 +16,8 @@ ADDON_PACKAGE: str = __package__ or __name__.rpartition(".")[0]
 
 # The core's defaults, so a TAM made from the interface equals one made by `scripts/tam generate`.
 DEFAULT_TAM_RESOLUTION = DEFAULT_SIZES[0]
+DEFAULT_LEVELS = len(DEFAULT_SIZES)
+DEFAULT_BAKE_RESOLUTION = BAKE_SIZES[0]
 DEFAULT_TONE_COUNT = 64
 DEFAULT_CANDIDATE_COUNT = DEFAULT_CANDIDATES
 
@@ -24,9 +27,18 @@ class TAM_AddonPreferences(bpy.types.AddonPreferences):
 
     tam_resolution: IntProperty(  # type: ignore[valid-type]
         name="TAM Resolution",
-        description="Width and height in pixels of the finest image of a new tonal art map "
+        description="Width and height in pixels of the finest image of a new generated tonal art map "
         "(coarser mip levels halve it)",
         default=DEFAULT_TAM_RESOLUTION,
+        min=MIN_SIZE,
+        max=MAX_SIZE,
+        subtype="PIXEL",
+    )
+    bake_resolution: IntProperty(  # type: ignore[valid-type]
+        name="Bake Resolution",
+        description="Finest image of a tonal art map baked from a Grease Pencil drawing: a stroke of "
+        "radius r is 2 r x resolution texels wide, so this sets how bold the drawing prints",
+        default=DEFAULT_BAKE_RESOLUTION,
         min=MIN_SIZE,
         max=MAX_SIZE,
         subtype="PIXEL",
@@ -53,6 +65,7 @@ class TAM_AddonPreferences(bpy.types.AddonPreferences):
         layout.use_property_split = True
         col = layout.column(heading="New Tonal Art Maps")
         col.prop(self, "tam_resolution")
+        col.prop(self, "bake_resolution")
         col.prop(self, "tone_count")
         col.prop(self, "candidate_count")
 

@@ -22,9 +22,11 @@ from bpy.props import (
     StringProperty,
 )
 
+from .core.generate import DEFAULT_STROKE_SCALE
 from .core.styles import STYLES
 from .core.tam import MAX_SIZE, MAX_TONES
 from .nodes.assets import poll_tam
+from .preferences import DEFAULT_LEVELS, DEFAULT_TAM_RESOLUTION
 
 SCHEME_ITEMS = [
     ("VOLUME", "Volume", "Webb 2002 volume texture: tone on the third texture axis; colour TAMs in colour"),
@@ -73,7 +75,7 @@ class TAM_ObjectSettings(bpy.types.PropertyGroup):
     stroke_scale: FloatProperty(
         update=_tag,
         name="Stroke Scale",
-        default=4.0,
+        default=DEFAULT_STROKE_SCALE,
         min=1e-4,
         soft_max=64.0,
         description="TAM tiles per UV unit (per object unit with box projection)",
@@ -202,12 +204,12 @@ class TAM_SceneSettings(bpy.types.PropertyGroup):
     default_size: IntProperty(
         update=_tag,
         name="Default Size",
-        default=256,
+        default=DEFAULT_TAM_RESOLUTION,
         min=32,
         max=MAX_SIZE,
         description="Finest level of the built-in TAM (power of two)",
     )
-    default_levels: IntProperty(update=_tag, name="Default Levels", default=4, min=1, max=6)
+    default_levels: IntProperty(update=_tag, name="Default Levels", default=DEFAULT_LEVELS, min=1, max=6)
     default_seed: IntProperty(update=_tag, name="Default Seed", default=1, min=0)
     tone_from: EnumProperty(
         update=_tag,

@@ -27,7 +27,7 @@ from functools import partial
 import bpy
 from bpy.props import PointerProperty
 
-from . import jobs, preferences, properties
+from . import jobs, preferences, properties, versioning
 from .authoring import canvas
 from .authoring import operators as authoring_operators
 from .nodes import eevee_operators
@@ -63,6 +63,7 @@ POINTER_PROPERTIES: list[tuple[type[bpy.types.bpy_struct], type[bpy.types.Proper
 ]
 
 HANDLERS: list[tuple[str, Callable[..., None]]] = [
+    *versioning.HANDLERS,  # first: the others read the settings it writes
     ("depsgraph_update_post", canvas.on_depsgraph_update),
     ("load_post", canvas.on_load_post),
     ("depsgraph_update_post", engine.on_depsgraph_update),

@@ -37,7 +37,7 @@ from ..core.builtins import builtin_sizes
 from ..core.raster import Canvas, coverage
 from ..core.replay import MAX_REPLAY_STROKES
 from ..core.strokes import Stroke
-from ..preferences import get_preferences
+from ..preferences import DEFAULT_BAKE_RESOLUTION, get_preferences
 
 CANVAS_KEY = "tam_hatching_canvas"  # ID property on the canvas's Grease Pencil data
 GUIDE_OBJECT_KEY = "tam_hatching_guide"  # ID property on the canvas object: its repeat guide
@@ -381,7 +381,7 @@ def request_readout(obj: Any) -> None:
 def readout_resolution() -> int:
     """The finest resolution a bake uses by default (the preferences'), where the readout measures."""
     prefs = get_preferences()
-    return builtin_sizes(prefs.tam_resolution if prefs else 256, 1)[0]
+    return builtin_sizes(prefs.bake_resolution if prefs else DEFAULT_BAKE_RESOLUTION, 1)[0]
 
 
 def _readout_tick() -> float | None:

@@ -19,7 +19,7 @@ from mathutils import Euler, Vector
 
 from ..core import bake
 from ..core.builtins import builtin_sizes
-from ..core.replay import DEFAULT_COLOR_KEEP
+from ..core.replay import BAKE_SIZES, DEFAULT_COLOR_KEEP
 from ..core.tam import MAX_TONES
 from ..jobs import (
     _assign_note,
@@ -32,6 +32,7 @@ from ..jobs import (
     tones_property,
 )
 from ..nodes import assets as tam_assets
+from ..preferences import DEFAULT_BAKE_RESOLUTION
 from . import canvas as gpen
 
 # --- canvas and bake ---------------------------------------------------------------------------------
@@ -129,9 +130,10 @@ class TAM_OT_bake_grease_pencil(_JobOperator, bpy.types.Operator):
     resolution: resolution_property(
         "Finest level size, a power of two; the tile is "
         "one unit, so a stroke of radius r is 2 r x resolution texels wide "
-        "(default: preferences)"
+        "(default: preferences)",
+        DEFAULT_BAKE_RESOLUTION,
     )  # type: ignore[valid-type]
-    levels: levels_property("Resolution levels, each half the size of the one before")  # type: ignore[valid-type]
+    levels: levels_property("Resolution levels, each half the size of the one before", len(BAKE_SIZES))  # type: ignore[valid-type]
     unreached: EnumProperty(
         name="Unreached Tones",
         items=UNREACHED_ITEMS,
@@ -183,7 +185,7 @@ class TAM_OT_bake_grease_pencil(_JobOperator, bpy.types.Operator):
         return cls._poll_idle()
 
     def _apply_defaults(self, context: bpy.types.Context) -> None:
-        tones, resolution, _candidates = _defaults(context)
+        tones, resolution, _candidates = _defaults(context, bake=True)
         if not self.properties.is_property_set("tones"):
             self.tones = min(tones, MAX_TONES)
         if not self.properties.is_property_set("resolution"):

@@ -30,7 +30,11 @@ from .strokes import Stroke, StrokeArrays
 from .styles import Candidates, StyleParams, propose, stroke_grain, style_params, width_profile
 from .tam import Tam, check_sizes, check_tones
 
-DEFAULT_SIZES = (256, 128, 64, 32)
+# Strokes are sized in texels and their lengths in tiles: a 512 px tile holds four 256 px tiles' worth of
+# strokes, so at half the tile scale it draws strokes as wide on screen with half the repeats across a
+# surface; down to the same 32 px level for surfaces small on screen.
+DEFAULT_SIZES = (512, 256, 128, 64, 32)
+DEFAULT_STROKE_SCALE = 2.0  # tiles per UV unit (Stroke Scale): as many texels per unit as 4 tiles of 256 px
 DEFAULT_CANDIDATES = 24
 MAX_CANDIDATES = 1000
 # A level whose last strokes put less than this fraction of their ink on paper has stalled: the style

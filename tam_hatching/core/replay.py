@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from .generate import DEFAULT_SIZES, Cancelled
+from .generate import Cancelled
 from .raster import Canvas, coverage
 from .strokes import Stroke, StrokeArrays
 from .tam import Tam, check_sizes, check_tones, darkness
@@ -24,11 +24,15 @@ MAX_REPLAY_STROKES = 50_000
 # tones (half of every hue gone); 0.6 reaches them and still keeps the hue on its path.
 DEFAULT_COLOR_KEEP = 0.6
 
+# An artist's strokes are sized in tile units (a stroke of radius r is 2 r x resolution texels wide), so
+# the resolution sets how bold a drawing prints; 256 px keeps a drawing's look from earlier versions.
+BAKE_SIZES = (256, 128, 64, 32)
+
 
 def replay(
     strokes: Sequence[Stroke],
     tones: int | Sequence[float] = 64,
-    sizes: Sequence[int] = DEFAULT_SIZES,
+    sizes: Sequence[int] = BAKE_SIZES,
     compositing: str = "ink",
     color: bool | None = None,
     keep_fraction: float = DEFAULT_COLOR_KEEP,

@@ -35,6 +35,7 @@ import numpy as np
 
 from .. import compat
 from ..core import pack
+from ..core.generate import DEFAULT_STROKE_SCALE
 from ..render.pipeline import STROKE_SIZE_HEIGHT, stroke_size_factor
 from . import view_curve
 
@@ -57,7 +58,7 @@ INPUTS = (
     ("Shader", "NodeSocketShader", None, None),
     ("Color", "NodeSocketColor", (0.0, 0.0, 0.0, 1.0), None),
     ("Vector", "NodeSocketVector", (0.0, 0.0, 0.0), None),
-    ("Stroke Scale", "NodeSocketFloat", 4.0, (1e-4, 1e4)),
+    ("Stroke Scale", "NodeSocketFloat", DEFAULT_STROKE_SCALE, (1e-4, 1e4)),
     ("Rotation", "NodeSocketFloat", 0.0, None),
     ("Paper", "NodeSocketColor", (1.0, 1.0, 1.0, 1.0), None),
     ("Ink", "NodeSocketColor", (0.0, 0.0, 0.0, 1.0), None),

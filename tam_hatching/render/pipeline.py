@@ -47,6 +47,7 @@ from mathutils import Matrix, Vector
 from ..core import pack
 from ..core.builtins import builtin_sizes, builtin_tam
 from ..core.display_curve import standard_curve
+from ..core.generate import DEFAULT_SIZES
 from ..core.raster import LUMA
 from ..core.tam import Tam
 from ..nodes.assets import (
@@ -91,7 +92,11 @@ def builtin_default(style: str, tones: int, size: int, levels: int, seed: int) -
 
 
 def default_tam(
-    style: str = "hatch", tones: int = 64, size: int = 256, levels: int = 4, seed: int = 1
+    style: str = "hatch",
+    tones: int = 64,
+    size: int = DEFAULT_SIZES[0],
+    levels: int = len(DEFAULT_SIZES),
+    seed: int = 1,
 ) -> Tam:
     """A scene's default TAM: the copy saved in the open .blend (store_default_tams), else the built-in."""
     carrier = default_carrier(default_key(style, tones, size, levels, seed))

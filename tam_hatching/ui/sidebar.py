@@ -25,7 +25,7 @@ from ..core.tam import MAX_SIZE, MAX_TONES, MIN_SIZE
 from ..core.tones import tone_table
 from ..nodes import assets as tam_assets
 from ..nodes import operators
-from ..preferences import get_preferences
+from ..preferences import DEFAULT_LEVELS, DEFAULT_TAM_RESOLUTION, get_preferences
 from .common import draw_cost
 
 CATEGORY = "TAM"
@@ -98,7 +98,7 @@ class TAM_WindowSettings(bpy.types.PropertyGroup):
     )
     gen_resolution: IntProperty(
         name="Resolution",
-        default=256,
+        default=DEFAULT_TAM_RESOLUTION,
         min=MIN_SIZE,
         max=MAX_SIZE,  # type: ignore
         subtype="PIXEL",
@@ -106,7 +106,7 @@ class TAM_WindowSettings(bpy.types.PropertyGroup):
     )
     gen_levels: IntProperty(
         name="Levels",
-        default=4,
+        default=DEFAULT_LEVELS,
         min=1,
         max=8,  # type: ignore[valid-type]
         description="Resolution levels",

@@ -43,9 +43,9 @@ def test_every_style_reaches_its_tones(style):
 
 def test_default_tam_sizes_and_tones_hit_their_targets():
     tam = generate("hatch", tones=32, seed=5)
-    assert tam.sizes == (256, 128, 64, 32)
+    assert tam.sizes == (512, 256, 128, 64, 32)
     err = np.abs(tam.achieved - tam.tones[None])
-    assert err[:3].max() <= 0.01 and err[3].max() <= 0.02
+    assert err[:4].max() <= 0.01 and err[4].max() <= 0.02
 
 
 def test_best_of_n_spaces_strokes_more_evenly_than_one_candidate():

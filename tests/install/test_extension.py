@@ -101,6 +101,7 @@ def cycle(pkg, times):
         class_count = check_lists(pkg, True)
         p = bpy.context.preferences.addons[pkg].preferences
         prefs = {"type": type(p).__name__, "tam_resolution": p.tam_resolution,
+                 "bake_resolution": p.bake_resolution,
                  "tone_count": p.tone_count, "candidate_count": p.candidate_count}
         disable(pkg)
         after.append(snapshot(pkg))
@@ -154,7 +155,8 @@ def assert_no_leftovers(report: dict) -> None:
     assert report["object_prop"] is False and report["scene_prop"] is False
     assert report["prefs"] == {
         "type": "TAM_AddonPreferences",
-        "tam_resolution": 256,
+        "tam_resolution": 512,
+        "bake_resolution": 256,
         "tone_count": 64,
         "candidate_count": 24,
     }

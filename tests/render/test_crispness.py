@@ -58,12 +58,13 @@ def own_share(tam):
 
 
 res = {"tam": own_share(pipeline.resolve_tam(meshes[0], scene))}
-wide = generate("hatch", tones=64, seed=1, width=2.4)
+wide = generate("hatch", tones=64, seed=1, width=2.4, sizes=(256, 128, 64, 32))  # as first measured
 for strokes in ("default", "wide"):
     if strokes == "wide":
         block = assets.store_tam(wide, "Wide")
         for obj in meshes:
             obj.tam_hatching.tam = block
+            obj.tam_hatching.stroke_scale *= 2  # half the default's size: the same texels per unit
         res["wide tam"] = own_share(wide)
     for scheme in ("VOLUME", "THRESHOLD", "BLEND6"):
         for obj in meshes:
@@ -87,12 +88,12 @@ def test_threshold_strokes_are_crisp_and_the_six_tone_blend_greys_them(bpy_run, 
     for scheme in res.values():
         assert scheme["ink"] > 0.01  # the models are hatched
     for strokes, own in (("default", tam), ("wide", wide)):
-        # No grey beyond the strokes' own anti-aliasing (render 0.554 against the TAM's 0.573 with the
+        # No grey beyond the strokes' own anti-aliasing (render 0.549 against the TAM's 0.567 with the
         # default strokes, 0.379 against 0.385 with the wide ones).
         assert share[f"{strokes} THRESHOLD"] <= own
         # The volume blends two columns: no crisper than the thresholds, which show one. Strokes grow
         # (core/generate.py), so neighbouring columns differ mostly at the ends of growing strokes and
-        # the blend greys little more (0.557 against 0.554 with the default strokes).
+        # the blend greys little more (0.555 against 0.549 with the default strokes).
         assert share[f"{strokes} VOLUME"] > share[f"{strokes} THRESHOLD"] - 0.005
         assert share[f"{strokes} VOLUME"] < share[f"{strokes} BLEND6"]
     # The six-tone blend greys whole strokes that the threshold scheme draws solid, where strokes have
@@ -233,12 +234,12 @@ def test_the_schemes_still_twice_the_size_is_the_same_drawing_with_crisp_strokes
         {k: round(v, 4) for k, v in tone.items()},
     )
     for scheme in ("THRESHOLD", "VOLUME"):
-        assert share[f"RELATIVE 200 {scheme}"] <= 0.35  # 0.54 at the frame size (strokes there are edge)
+        assert share[f"RELATIVE 200 {scheme}"] <= 0.35  # 0.55 at the frame size (strokes there are edge)
         assert share["RELATIVE 200 BLEND6"] >= 1.5 * share[f"RELATIVE 200 {scheme}"]
         assert abs(tone[f"RELATIVE 200 {scheme}"] - small[models].mean()) < 0.01  # the tone kept
     # The same drawing: the larger still's strokes, brought down to the frame size, are the frame-size
     # still's; Absolute draws other, finer strokes.
-    # (Measured, strokes' correlation with the frame-size still's: 0.85 Relative, 0.73 Absolute, whose finer
+    # (Measured, strokes' correlation with the frame-size still's: 0.84 Relative, 0.72 Absolute, whose finer
     # levels hold the coarser ones' strokes too: TAM levels nest.)
     assert (
         same["RELATIVE 200 THRESHOLD"] > 0.8

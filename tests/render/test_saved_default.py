@@ -107,7 +107,8 @@ def test_default_tam_travels_in_the_blend(tmp_path: Path, blender_user_dirs: Use
         OPEN, args=[str(tmp_path)], user_dirs=blender_user_dirs, env={"TAM_HATCHING_CACHE": str(empty)}
     )
     assert opened.result["carriers"] == r["saved"]
-    assert opened.result["cache"] == []  # nothing generated, nothing cached
+    # Nothing generated: no TAM in the cache (packed/ holds what the render measured from the saved one).
+    assert [name for name in opened.result["cache"] if name.endswith(".tam")] == []
     assert "generated built-in TAM" in made.stdout and "generated built-in TAM" not in opened.stdout
     before, after = read_png(tmp_path / "before.png"), read_png(tmp_path / "after.png")
     ink = before[..., :3].min(axis=2) < 128

@@ -1,0 +1,114 @@
+"""A file saved before the defaults changed (Stroke Scale 4, a 256 px default TAM of 4 levels) renders as
+it did; a file saved now, or one that never used TAM Hatching, draws with the current defaults.
+
+A file from before is made the way the earlier version wrote one: the add-on's properties left at their
+defaults are not stored, and its scenes carry no defaults stamp (the add-on is unregistered while it
+saves). Its render before saving, with the earlier defaults set by hand, is the reference.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from helpers.blender import UserDirs, run_bpy
+from helpers.render_scene import read_png
+
+pytestmark = pytest.mark.blender
+
+SNIPPET = r"""
+import sys
+import tam_hatching
+from tam_hatching import versioning
+
+tam_hatching.register()
+out = sys.argv[1]
+
+
+def render(name):
+    sc = bpy.context.scene
+    sc.render.filepath = f"{out}/{name}.png"
+    bpy.ops.render.render(write_still=True)
+
+
+def state():
+    sc = bpy.context.scene
+    ob = bpy.data.objects["Sphere"]
+    return {
+        "stroke_scale": [ob.tam_hatching.stroke_scale, ob.tam_hatching.is_property_set("stroke_scale")],
+        "size": [sc.tam_hatching.default_size, sc.tam_hatching.default_levels],
+        "stamp": sc.get(versioning.DEFAULTS_KEY),
+    }
+
+
+bpy.ops.wm.read_homefile(use_empty=True)
+sc = bpy.context.scene
+bpy.ops.mesh.primitive_uv_sphere_add(radius=1.0)
+bpy.context.active_object.name = "Sphere"
+sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
+sc.collection.objects.link(sun)
+sun.rotation_euler = (0.6, 0.2, 0.0)
+cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
+sc.collection.objects.link(cam)
+sc.camera = cam
+cam.location, cam.rotation_euler = (0.0, -3.2, 0.0), (1.5708, 0.0, 0.0)
+sc.render.resolution_x, sc.render.resolution_y = 160, 120
+sc.render.image_settings.file_format = "PNG"
+sc.render.dither_intensity = 0.0
+sc.tam_hatching.default_tones = 16
+# Saved from another engine with nothing of ours set: not a file that used TAM Hatching.
+sc.render.engine = "BLENDER_WORKBENCH"
+bpy.ops.wm.save_as_mainfile(filepath=out + "/other.blend")
+
+sc.render.engine = "TAM_HATCHING"
+res = {"new_scene": state()}
+render("current")
+ob = bpy.data.objects["Sphere"]
+ob.tam_hatching.stroke_scale = 4.0
+sc.tam_hatching.default_size, sc.tam_hatching.default_levels = 256, 4
+render("earlier")
+ob.tam_hatching.property_unset("stroke_scale")
+sc.tam_hatching.property_unset("default_size")
+sc.tam_hatching.property_unset("default_levels")
+bpy.ops.wm.save_as_mainfile(filepath=out + "/now.blend")
+tam_hatching.unregister()
+for s in bpy.data.scenes:
+    s.pop(versioning.DEFAULTS_KEY, None)
+bpy.ops.wm.save_as_mainfile(filepath=out + "/earlier.blend")
+tam_hatching.register()
+
+bpy.ops.wm.open_mainfile(filepath=out + "/earlier.blend")
+res["earlier"] = state()
+render("earlier_opened")
+bpy.ops.wm.save_mainfile()
+bpy.ops.wm.open_mainfile(filepath=out + "/earlier.blend")
+res["earlier_saved_again"] = state()
+bpy.ops.wm.open_mainfile(filepath=out + "/now.blend")
+res["now"] = state()
+render("now_opened")
+bpy.ops.wm.open_mainfile(filepath=out + "/other.blend")
+res["other"] = state()
+emit(res)
+"""
+
+
+def test_files_from_before_keep_their_look_and_new_ones_get_the_new_defaults(
+    tmp_path: Path, blender_user_dirs: UserDirs
+) -> None:
+    r = run_bpy(SNIPPET, args=[str(tmp_path)], user_dirs=blender_user_dirs).result
+    assert r["new_scene"] == {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": None}
+    # Opened: the earlier defaults written in, stamped; saved and opened again, nothing more to do.
+    assert r["earlier"] == {"stroke_scale": [4.0, True], "size": [256, 4], "stamp": 2}
+    assert r["earlier_saved_again"] == r["earlier"]
+    assert r["now"] == {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": 2}
+    assert r["other"] == {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": None}
+
+    earlier, opened = read_png(tmp_path / "earlier.png"), read_png(tmp_path / "earlier_opened.png")
+    current, now = read_png(tmp_path / "current.png"), read_png(tmp_path / "now_opened.png")
+    ink = earlier[..., :3].min(axis=2) < 128
+    assert 100 < ink.sum() < ink.size // 2  # hatching on the sphere
+    assert np.array_equal(earlier, opened)
+    assert np.array_equal(current, now)
+    assert np.abs(earlier.astype(int) - current.astype(int)).max() > 128  # the defaults draw other strokes
