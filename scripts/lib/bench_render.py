@@ -293,10 +293,11 @@ def main() -> int:
     from tam_hatching.core import measure
     from tam_hatching.render import gpu_textures, pipeline
 
-    tam = pipeline.default_tam("hatch", 64, 256, 4, 1)
+    tam = pipeline.scene_default_tam(scene)
     scene.render.engine = "TAM_HATCHING"
     bpy.ops.render.render()  # a GPU context is there after a render
-    print("\nGPU texture memory, default TAM (64 tones, 256..32):")
+    sizes = "/".join(map(str, tam.sizes))
+    print(f"\nGPU texture memory, the scene's default TAM ({len(tam.tones)} tones, {sizes}):")
     for scheme in ("VOLUME", "THRESHOLD", "BLEND6"):
         tex = gpu_textures.build_textures(tam, scheme)
         print(f"  {scheme:10s}{tex.gpu_bytes / 1e6:8.2f} MB")

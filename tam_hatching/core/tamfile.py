@@ -45,7 +45,10 @@ def _tone_deltas(stack: np.ndarray) -> np.ndarray:
 def _tone_stack(deltas: np.ndarray) -> np.ndarray:
     if deltas.dtype != np.uint8:
         raise TypeError(f"tone differences must be uint8, got {deltas.dtype}")
-    return np.cumsum(deltas, axis=0, dtype=np.uint8)
+    out = deltas.copy()
+    for k in range(1, len(out)):  # tone by tone: contiguous slices, several times faster than cumsum here
+        np.add(out[k - 1], deltas[k], out=out[k])
+    return out
 
 
 def to_bytes(tam: Tam) -> bytes:

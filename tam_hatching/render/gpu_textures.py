@@ -50,10 +50,15 @@ def volume_arrays(vp: Any) -> list[np.ndarray]:
     """Per level float32 (T_l + 1, s + 2, s + 2, C) in [0, 1]: a blank paper slice, then the TAM slices."""
     out = []
     for stack in vp.levels:
-        paper = np.full((1, *stack.shape[1:]), 255, np.uint8)
-        vol = np.concatenate([paper, stack], axis=0)
-        vol = wrap_pad(_flip_rows(vol, 1), 1, 2)
-        out.append(np.ascontiguousarray(vol, dtype=np.float32) / np.float32(255.0))
+        t, s, c = stack.shape[0], stack.shape[1], stack.shape[3]
+        # Filled in place (a 512 px level of 64 tones is 69 MB of float32), then scaled in one contiguous
+        # pass: a ufunc reading the flipped uint8 stack directly is 30x slower.
+        vol = np.empty((t + 1, s + 2, s + 2, c), np.float32)
+        vol[0] = 255.0
+        vol[1:, 1:-1, 1:-1] = _flip_rows(stack, 1)
+        vol[1:, 0, 1:-1], vol[1:, -1, 1:-1] = vol[1:, -2, 1:-1], vol[1:, 1, 1:-1]  # wrapped border rows
+        vol[1:, :, 0], vol[1:, :, -1] = vol[1:, :, -2], vol[1:, :, 1]  # and columns, with the corners
+        out.append(np.divide(vol, np.float32(255.0), out=vol))
     return out
 
 
