@@ -912,7 +912,7 @@ class Drawer:
     # output) times the stroke size factor.  Its log2 is added to every object's level bias.
     scale = 1.0
 
-    def size_for(self, settings: Any, height: int, supersample: int = 1) -> None:
+    def size_for(self, settings: Any, height: float, supersample: int = 1) -> None:
         """Strokes and lines for an image ``height`` output pixels tall, drawn at ``supersample`` x."""
         self.scale = supersample * stroke_size_factor(settings, height)
 
@@ -1188,7 +1188,7 @@ def _standard_curve() -> Any:
 STROKE_SIZE_HEIGHT = 480  # pixels: the image height Relative stroke size keeps strokes as drawn at
 
 
-def stroke_size_factor(settings: Any, height: int) -> float:
+def stroke_size_factor(settings: Any, height: float) -> float:
     """How many times their own width (strokes: a level's texels; lines: the line width) strokes and lines
     are drawn in an image ``height`` pixels tall: with Relative stroke size height / 480, as Freestyle
     scales its Relative line thickness, so that a larger image is the same drawing, sharper; never less

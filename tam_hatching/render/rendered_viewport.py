@@ -97,8 +97,37 @@ def update_state(state: ViewState, depsgraph: Any, first: bool = False, space: A
     state.updates += 1
 
 
-def draw_view(state: ViewState, depsgraph: Any, view: eng.View, width: int, height: int) -> Any:
-    """Draw the cached scene for a view into the state's offscreen (scene-linear RGBA16F); return it."""
+def frame_height(perspective_matrix: Any, corners: Any, region_height: int) -> float:
+    """Height in region pixels of the camera frame (its four world-space corners) seen through a view."""
+    ys = []
+    for co in corners:
+        clip = perspective_matrix @ Vector((*co, 1.0))
+        ys.append((clip.y / max(clip.w, 1e-12) * 0.5 + 0.5) * region_height)
+    return max(ys) - min(ys)
+
+
+def image_height(scene: Any, rv3d: Any, region_height: int) -> float:
+    """How tall an image the viewport stands for, for the stroke size: in camera view the camera frame's
+    height in the region (what F12 renders, at the render's size), else the region's.
+    """
+    cam = getattr(scene, "camera", None)
+    if rv3d is None or cam is None or cam.type != "CAMERA" or rv3d.view_perspective != "CAMERA":
+        return float(region_height)
+    corners = [cam.matrix_world @ v for v in cam.data.view_frame(scene=scene)]
+    return max(frame_height(rv3d.perspective_matrix, corners, region_height), 1.0)
+
+
+def draw_view(
+    state: ViewState,
+    depsgraph: Any,
+    view: eng.View,
+    width: int,
+    height: int,
+    stroke_height: float | None = None,
+) -> Any:
+    """Draw the cached scene for a view into the state's offscreen (scene-linear RGBA16F); return it.
+    ``stroke_height``: the image height strokes are sized for (``image_height``; default `height`).
+    """
     import gpu
 
     s = depsgraph.scene_eval.tam_hatching
@@ -110,7 +139,7 @@ def draw_view(state: ViewState, depsgraph: Any, view: eng.View, width: int, heig
     frame = state.frame or eng.FrameLights([])
     ubo = eng.make_scene_ubo(s, view, frame, linear_output=True)
     paper = eng.display_to_linear([(*s.paper_color, 1.0)], curve=frame.curve)[0]
-    state.drawer.size_for(s, height)  # the viewport as an image of its height
+    state.drawer.size_for(s, stroke_height or height)
     with off.bind():
         fb = gpu.state.active_framebuffer_get()
         fb.clear(color=tuple(float(c) for c in paper), depth=1.0)
@@ -139,7 +168,9 @@ def view_draw(engine: Any, context: Any, depsgraph: Any) -> None:
     if state.updates == 0:
         update_state(state, depsgraph, first=True, space=getattr(context, "space_data", None))
     region = context.region
-    off = draw_view(state, depsgraph, region_view(context.region_data), region.width, region.height)
+    rv3d = context.region_data
+    tall = image_height(depsgraph.scene_eval, rv3d, region.height)
+    off = draw_view(state, depsgraph, region_view(rv3d), region.width, region.height, tall)
     gpu.state.blend_set("ALPHA_PREMULT")
     engine.bind_display_space_shader(depsgraph.scene)
     draw_texture_2d(off.texture_color, (0, 0), region.width, region.height)

@@ -208,6 +208,7 @@ def draw_preview(
     height: int,
     space: Any = None,
     linear_output: bool = True,
+    stroke_height: float | None = None,
 ) -> int:
     """Draw the hatched objects into the bound framebuffer, depth-tested against the depth it holds.
 
@@ -235,7 +236,7 @@ def draw_preview(
     ubo = eng.make_scene_ubo(s, view, frame, linear_output=linear_output)
     saved = gpu.state.depth_test_get(), gpu.state.depth_mask_get(), gpu.state.blend_get()
     gpu.state.blend_set("NONE")
-    state.cache.drawer.size_for(s, height)  # the viewport as an image of its height
+    state.cache.drawer.size_for(s, stroke_height or height)  # viewport.image_height
     try:
         state.cache.drawer.draw_items(items, ubo, frame.shadow_texture, frame.curve)
         state.cache.drawer.draw_lines(
@@ -266,8 +267,16 @@ def _draw_callback() -> None:
         if state.dirty:
             _schedule_refresh()
             return
+        tall = viewport.image_height(depsgraph.scene_eval, rv3d, region.height)
         draw_preview(
-            state, depsgraph, rv3d.view_matrix, rv3d.window_matrix, region.width, region.height, space
+            state,
+            depsgraph,
+            rv3d.view_matrix,
+            rv3d.window_matrix,
+            region.width,
+            region.height,
+            space,
+            stroke_height=tall,
         )
     except Exception as ex:  # a draw callback runs at every redraw: say it once
         _report(ex)

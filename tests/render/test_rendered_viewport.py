@@ -15,6 +15,7 @@ VIEWPORT = (
     SCENE_PRELUDE
     + r"""
 import gpu
+from mathutils import Matrix
 from tam_hatching.render import rendered_viewport as viewport
 
 out = sys.argv[1]
@@ -55,6 +56,17 @@ bpy.context.view_layer.update()
 result["absolute_against_relative"] = viewport_diff(960, f"{out}/f12_960.png")
 scene.tam_hatching.stroke_size = "RELATIVE"
 scene.render.resolution_x = scene.render.resolution_y = 96
+# In camera view strokes are sized for the camera frame's height in the region, as F12 sizes them for the
+# output's: the frame filling a 960 px region is 960 px tall; zoomed out to half, 480.
+cam = scene.camera
+corners = [cam.matrix_world @ v for v in cam.data.view_frame(scene=scene)]
+cv = pipeline.camera_view(dg, cam, 960, 960)
+half = Matrix.Diagonal((0.5, 0.5, 1.0, 1.0))
+result["frame_heights"] = [
+    viewport.frame_height(cv.proj @ cv.view, corners, 960),
+    viewport.frame_height(half @ cv.proj @ cv.view, corners, 960),
+    viewport.image_height(scene, None, 700),  # no 3D view: the region's height
+]
 
 # Updates arrive through the depsgraph (as view_update gets them).
 before = {k[0]: id(v) for k, v in state.arrays.items()}
@@ -83,6 +95,7 @@ def test_viewport_matches_render_and_caches(tmp_path, blender_user_dirs):
     print(r)
     assert r["max_diff"] <= 1.0 / 255.0
     assert r["max_diff_960"] <= 1.0 / 255.0 and r["absolute_against_relative"] > 0.5  # strokes differ
+    assert r["frame_heights"] == pytest.approx([960.0, 480.0, 700.0], abs=0.01)
     assert r["moved_same_arrays"] == {"Sphere": True, "Cube": True}  # a move re-reads nothing
     assert r["moved_same_batches"] == {"Sphere": True, "Cube": True}
     assert sorted(r["moved_x"]) == [0.3, 1.5]
