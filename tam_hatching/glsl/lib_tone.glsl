@@ -141,12 +141,10 @@ vec3 display_of(vec3 c)
   return vec3(display_of(c.r), display_of(c.g), display_of(c.b));
 }
 
-/* Display value -> the scene-linear value the view transform shows as it (black stays 0). */
+/* Display value -> the scene-linear value the view transform shows as it (lib_display.glsl). */
 float scene_linear_of(float y)
 {
-  float t = clamp(y, 0.0, 1.0);
-  float l = textureLod(display_curve, vec2((t * float(CURVE_SIZE - 1) + 0.5) / float(CURVE_SIZE), 0.75), 0.0).r;
-  return t <= scene.display.x ? 0.0 : exp2(l);
+  return scene_linear_at(y, scene.display.x);
 }
 
 vec3 scene_linear_of(vec3 c)

@@ -817,7 +817,7 @@ class Drawer:
         import gpu
 
         white = gpu_textures.white_texture()
-        curve_tex = gpu_textures.display_curve_texture(curve if curve is not None else _standard_curve())
+        curve_tex = gpu_textures.display_curve_texture(curve or cached_standard_curve())
         draws = [(it, *self._object_data(it, white)) for it in items if it.drawn]
         gpu.state.depth_test_set("LESS_EQUAL")
         gpu.state.depth_mask_set(True)
@@ -1161,7 +1161,7 @@ def make_scene_ubo(settings: Any, view: View, frame: FrameLights, linear_output:
     no_world = frame.world is None or frame.world.is_black
     if not lights and no_world:
         lights = [scene_tone.headlight(view.direction)]
-    curve = frame.curve if frame.curve is not None else _standard_curve()
+    curve = frame.curve if frame.curve is not None else cached_standard_curve()
     data = shaders.pack_scene_data(
         view.view_proj,
         view.position,
@@ -1181,7 +1181,7 @@ def make_scene_ubo(settings: Any, view: View, frame: FrameLights, linear_output:
 
 
 @lru_cache(maxsize=1)
-def _standard_curve() -> Any:
+def cached_standard_curve() -> Any:
     return standard_curve()
 
 

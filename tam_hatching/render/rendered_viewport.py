@@ -19,7 +19,7 @@ from typing import Any
 
 from mathutils import Vector
 
-from . import color_management
+from . import color_management, gpu_textures, shaders
 from . import pipeline as eng
 
 
@@ -41,7 +41,8 @@ class ViewState:
     arrays: dict = field(default_factory=dict)
     items: list = field(default_factory=list)
     frame: eng.FrameLights | None = None
-    offscreen: Any = None
+    offscreen: Any = None  # scene-linear, what view_draw shows
+    shown: Any = None  # display values, drawn as F12 draws them
     updates: int = 0
 
     def invalidate(self, names: set[str]) -> None:
@@ -52,9 +53,10 @@ class ViewState:
         if self.frame is not None:
             self.frame.free()
             self.frame = None
-        if self.offscreen is not None:
-            self.offscreen.free()
-            self.offscreen = None
+        for off in (self.offscreen, self.shown):
+            if off is not None:
+                off.free()
+        self.offscreen = self.shown = None
         self.drawer.batches.clear()
 
 
@@ -127,25 +129,40 @@ def draw_view(
 ) -> Any:
     """Draw the cached scene for a view into the state's offscreen (scene-linear RGBA16F); return it.
     ``stroke_height``: the image height strokes are sized for (``image_height``; default `height`).
+
+    Drawn in display values first, as F12 draws them, then taken to scene-linear in one pass: lines blend
+    their anti-aliased edges over the hatching, and blended in scene-linear those edges would show lighter
+    than the render's (up to 0.29 here).
     """
     import gpu
+    from gpu_extras.batch import batch_for_shader
 
     s = depsgraph.scene_eval.tam_hatching
-    off = state.offscreen
-    if off is None or off.width != width or off.height != height:
-        if off is not None:
-            off.free()
-        off = state.offscreen = gpu.types.GPUOffScreen(width, height, format="RGBA16F")
+    if state.offscreen is None or (state.offscreen.width, state.offscreen.height) != (width, height):
+        for old in (state.offscreen, state.shown):
+            if old is not None:
+                old.free()
+        state.offscreen = gpu.types.GPUOffScreen(width, height, format="RGBA16F")
+        state.shown = gpu.types.GPUOffScreen(width, height, format="RGBA16F")
     frame = state.frame or eng.FrameLights([])
-    ubo = eng.make_scene_ubo(s, view, frame, linear_output=True)
-    paper = eng.display_to_linear([(*s.paper_color, 1.0)], curve=frame.curve)[0]
+    ubo = eng.make_scene_ubo(s, view, frame)
     state.drawer.size_for(s, stroke_height or height)
-    with off.bind():
+    with state.shown.bind():
         fb = gpu.state.active_framebuffer_get()
-        fb.clear(color=tuple(float(c) for c in paper), depth=1.0)
+        fb.clear(color=(*(float(c) for c in s.paper_color), 1.0), depth=1.0)
         state.drawer.draw_items(state.items, ubo, frame.shadow_texture, frame.curve)
-        state.drawer.draw_lines(state.items, view, s, width, height, linear_output=True, curve=frame.curve)
-    return off
+        state.drawer.draw_lines(state.items, view, s, width, height)
+    curve = frame.curve if frame.curve is not None else eng.cached_standard_curve()
+    shader = shaders.get_linear_pass_shader()
+    quad = batch_for_shader(shader, "TRI_FAN", {"pos": ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))})
+    with state.offscreen.bind():
+        gpu.state.depth_test_set("NONE")
+        gpu.state.blend_set("NONE")
+        shader.uniform_sampler("image", state.shown.texture_color)
+        shader.uniform_sampler("display_curve", gpu_textures.display_curve_texture(curve))
+        shader.uniform_float("display_black", float(curve.forward(0.0)))
+        quad.draw(shader)
+    return state.offscreen
 
 
 def region_view(rv3d: Any) -> eng.View:

@@ -257,9 +257,7 @@ def _hatch_info(
     info.define("MAX_LIGHTS", str(MAX_LIGHTS))
     info.define("LUT_SIZE", str(LUT_SIZE))
     info.define("MAX_SLOTS", str(MAX_SLOTS))
-    info.define("CURVE_SIZE", str(CURVE_SIZE))
-    info.define("CURVE_LOG2_MIN", f"({display_curve.LOG2_MIN:.1f})")
-    info.define("CURVE_LOG2_MAX", f"({display_curve.LOG2_MAX:.1f})")
+    _curve_defines(info)
     info.define(f"SCHEME_{scheme}", "1")
     info.typedef_source(_scene_typedef())
     info.uniform_buf(0, "SceneData", "scene")
@@ -297,7 +295,7 @@ def _hatch_info(
     _surface_constants(info)
     info.push_constant("FLOAT", "holdout")
 
-    lib = glsl("lib_tone.glsl")
+    lib = glsl("lib_display.glsl") + "\n" + glsl("lib_tone.glsl")
     info.vertex_source("\n".join((glsl("lib_position.glsl"), lib, glsl("hatch_vert.glsl"))))
     edge = glsl("lib_edge.glsl") if scheme != "BLEND6" else ""  # the six-tone blend shows strokes grey
     frag = (
@@ -309,6 +307,12 @@ def _hatch_info(
     )
     info.fragment_source("\n".join(frag))
     return info
+
+
+def _curve_defines(info: Any) -> None:
+    info.define("CURVE_SIZE", str(CURVE_SIZE))
+    info.define("CURVE_LOG2_MIN", f"({display_curve.LOG2_MIN:.1f})")
+    info.define("CURVE_LOG2_MAX", f"({display_curve.LOG2_MAX:.1f})")
 
 
 def _surface_constants(info: Any) -> None:
@@ -371,6 +375,29 @@ def get_prepass_shader() -> Any:
         info.fragment_source(glsl("prepass_frag.glsl"))
         _PREPASS_SHADER.append(_compile(info, "depth prepass"))
     return _PREPASS_SHADER[0]
+
+
+_LINEAR_PASS_SHADER: list[Any] = []
+
+
+def get_linear_pass_shader() -> Any:
+    """A full-frame pass from display values (sampler ``image``) to scene-linear through the display curve
+    (sampler ``display_curve``, push constant ``display_black``); vertices ``pos`` in clip space.
+    """
+    if not _LINEAR_PASS_SHADER:
+        import gpu
+
+        info = gpu.types.GPUShaderCreateInfo()
+        _curve_defines(info)
+        info.vertex_in(0, "VEC2", "pos")
+        info.sampler(0, "FLOAT_2D", "image")
+        info.sampler(1, "FLOAT_2D", "display_curve")
+        info.push_constant("FLOAT", "display_black")
+        info.fragment_out(0, "VEC4", "frag_color")
+        info.vertex_source(glsl("linear_pass_vert.glsl"))
+        info.fragment_source(glsl("lib_display.glsl") + "\n" + glsl("linear_pass_frag.glsl"))
+        _LINEAR_PASS_SHADER.append(_compile(info, "display-to-linear pass"))
+    return _LINEAR_PASS_SHADER[0]
 
 
 _DEPTH_SHADERS: dict[tuple[bool, bool], Any] = {}

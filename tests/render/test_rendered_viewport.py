@@ -55,7 +55,16 @@ scene.tam_hatching.stroke_size = "ABSOLUTE"
 bpy.context.view_layer.update()
 result["absolute_against_relative"] = viewport_diff(960, f"{out}/f12_960.png")
 scene.tam_hatching.stroke_size = "RELATIVE"
+# Silhouette and crease lines: their anti-aliased edges blend over the hatching as in the render.
+scene.tam_hatching.use_lines = True
+bpy.context.view_layer.update()
+viewport.update_state(state, dg)  # as view_update does: the meshes' edges are read now
+result["lines_960"] = viewport_diff(960, render_png(f"{out}/f12_lines_960.png"))
 scene.render.resolution_x = scene.render.resolution_y = 96
+bpy.context.view_layer.update()
+viewport.update_state(state, dg)
+result["lines_96"] = viewport_diff(96, render_png(f"{out}/f12_lines.png"))
+scene.tam_hatching.use_lines = False
 # In camera view strokes are sized for the camera frame's height in the region, as F12 sizes them for the
 # output's: the frame filling a 960 px region is 960 px tall; zoomed out to half, 480.
 cam = scene.camera
@@ -96,6 +105,7 @@ def test_viewport_matches_render_and_caches(tmp_path, blender_user_dirs):
     assert r["max_diff"] <= 1.0 / 255.0
     assert r["max_diff_960"] <= 1.0 / 255.0 and r["absolute_against_relative"] > 0.5  # strokes differ
     assert r["frame_heights"] == pytest.approx([960.0, 480.0, 700.0], abs=0.01)
+    assert r["lines_96"] <= 1.0 / 255.0 and r["lines_960"] <= 1.0 / 255.0, (r["lines_96"], r["lines_960"])
     assert r["moved_same_arrays"] == {"Sphere": True, "Cube": True}  # a move re-reads nothing
     assert r["moved_same_batches"] == {"Sphere": True, "Cube": True}
     assert sorted(r["moved_x"]) == [0.3, 1.5]

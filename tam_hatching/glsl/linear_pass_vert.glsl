@@ -1,0 +1,4 @@
+void main()
+{
+  gl_Position = vec4(pos, 0.0, 1.0);
+}
