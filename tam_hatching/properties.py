@@ -173,6 +173,12 @@ class TAM_ObjectSettings(bpy.types.PropertyGroup):
 
 
 class TAM_SceneSettings(bpy.types.PropertyGroup):
+    defaults_version: IntProperty(
+        name="Defaults Version",
+        default=0,
+        options={"HIDDEN"},
+        description="The add-on defaults this file was last opened or saved with (versioning.py)",
+    )
     paper_color: FloatVectorProperty(
         update=_tag,
         name="Paper",

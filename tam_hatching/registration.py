@@ -72,6 +72,7 @@ HANDLERS: list[tuple[str, Callable[..., None]]] = [
 ]
 
 HOOKS: list[tuple[Callable[[], None], Callable[[], None]]] = [
+    (versioning.check_open_file, versioning.stop_check),
     (engine.add_compat_panels, engine.remove_compat_panels),
     (sidebar.add_menus, sidebar.remove_menus),
     (unwrap.add_menu, unwrap.remove_menu),

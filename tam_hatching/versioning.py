@@ -1,12 +1,13 @@
 """Files saved before a default changed keep their look.
 
 A property left at its default is not stored in the .blend: it reads as the running add-on's default. So
-when a default changes, a file saved before draws differently unless, on load, its values are written
-out explicitly, as Blender's own versioning does for its defaults. Files saved by this version carry
-DEFAULTS_KEY on their scenes. A file without it that used TAM Hatching (a scene on the engine, a TAM, an
-EEVEE hatching group or an object with TAM settings) gets the earlier defaults written into every
-property it left at the default; a file that never used it gets nothing, so switched to the engine it
-draws with the current defaults.
+when a default changes, a file saved before draws differently unless its values are written out
+explicitly, as Blender's own versioning does for its defaults. Every file this version opens (or is
+enabled over) has its scenes stamped with DEFAULTS_VERSION in memory, so whatever writes it next (a save,
+an auto-save, the session kept at quit) carries the stamp. A file without the stamp that used TAM
+Hatching (a scene on the engine, a TAM, an EEVEE hatching group or an object with TAM settings) gets the
+earlier defaults written into every property it left at the default; a file that never used it gets
+nothing, so switched to the engine it draws with the current defaults.
 """
 
 from __future__ import annotations
@@ -19,7 +20,6 @@ from .nodes import assets, eevee_group
 from .render.engine import ENGINE_ID
 
 DEFAULTS_VERSION = 2  # 2: the 512 px default TAM (5 levels) at Stroke Scale 2
-DEFAULTS_KEY = "tam_hatching_defaults"  # int on a Scene: the defaults the file was saved with
 
 # What version 1 drew with, where a file left the property unset.
 _V1_SCENE = {"default_size": 256, "default_levels": 4}
@@ -46,41 +46,49 @@ def uses_tam_hatching() -> bool:
     return any(_has_settings(ob) for ob in _local(bpy.data.objects))
 
 
-def version_file() -> int:
-    """Write the earlier defaults into a file from before DEFAULTS_VERSION; return how many properties."""
-    scenes = _local(bpy.data.scenes)
-    if any(int(s.get(DEFAULTS_KEY, 0)) >= DEFAULTS_VERSION for s in scenes) or not uses_tam_hatching():
-        return 0
+def _set_unset(owner: Any, values: dict[str, Any]) -> int:
+    s = getattr(owner, "tam_hatching", None)
     changed = 0
-    for owners, values in ((scenes, _V1_SCENE), (_local(bpy.data.objects), _V1_OBJECT)):
-        for owner in owners:
-            s = getattr(owner, "tam_hatching", None)
-            if s is None:
+    for name, value in values.items():
+        if s is not None and not s.is_property_set(name):
+            try:
+                setattr(s, name, value)
+            except (AttributeError, TypeError):  # e.g. a library override that cannot take it
                 continue
-            for name, value in values.items():
-                if not s.is_property_set(name):
-                    try:
-                        setattr(s, name, value)
-                    except (AttributeError, TypeError):  # e.g. a library override that cannot take it
-                        continue
-                    changed += 1
+            changed += 1
+    return changed
+
+
+def version_file() -> int:
+    """Write the earlier defaults into a file from before DEFAULTS_VERSION that used TAM Hatching, then
+    stamp it; return how many properties were written.
+    """
+    scenes = _local(bpy.data.scenes)
+    changed = 0
+    stamped = any(s.tam_hatching.defaults_version >= DEFAULTS_VERSION for s in scenes)
+    if not stamped and uses_tam_hatching():
+        changed = sum(_set_unset(s, _V1_SCENE) for s in scenes)
+        changed += sum(_set_unset(ob, _V1_OBJECT) for ob in assets.assignable(_local(bpy.data.objects)))
+        if changed:
+            print(
+                f"TAM Hatching: a file from an earlier version: kept its look by setting {changed} "
+                "properties it left at the earlier defaults (Stroke Scale 4, a 256 px default TAM of 4 "
+                "levels)",
+                flush=True,
+            )
     stamp_file()
-    if changed:
-        print(
-            f"TAM Hatching: a file from an earlier version: kept its look by setting {changed} properties "
-            "it left at the earlier defaults (Stroke Scale 4, a 256 px default TAM of 4 levels)",
-            flush=True,
-        )
     return changed
 
 
 def stamp_file() -> None:
-    """Mark the open file's scenes as saved with the current defaults (where it uses the add-on)."""
-    if not uses_tam_hatching():
-        return
+    """Mark the open file's scenes as made with the current defaults."""
     for scene in _local(bpy.data.scenes):
-        if scene.get(DEFAULTS_KEY) != DEFAULTS_VERSION:
-            scene[DEFAULTS_KEY] = DEFAULTS_VERSION
+        s = scene.tam_hatching
+        if s.defaults_version != DEFAULTS_VERSION:
+            try:
+                s.defaults_version = DEFAULTS_VERSION
+            except (AttributeError, TypeError):
+                pass
 
 
 @bpy.app.handlers.persistent
@@ -90,7 +98,22 @@ def on_load_post(*_args: Any) -> None:
 
 @bpy.app.handlers.persistent
 def on_save_pre(*_args: Any) -> None:
-    stamp_file()
+    stamp_file()  # scenes added since the file was opened
 
 
 HANDLERS = [("load_post", on_load_post), ("save_pre", on_save_pre)]
+
+
+def check_open_file() -> None:
+    """Enabled over an open file (or updated in a session): version it now. At start-up Blender keeps
+    bpy.data out of reach while add-ons register; the file's load_post follows then.
+    """
+    try:
+        bpy.data.scenes  # noqa: B018 (a probe: _RestrictData has no scenes)
+    except AttributeError:
+        return
+    version_file()
+
+
+def stop_check() -> None:
+    """Nothing to undo (check_open_file leaves nothing registered)."""

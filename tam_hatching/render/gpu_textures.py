@@ -25,7 +25,7 @@ from ..core.tam import Tam
 from ..nodes.assets import cache_dir
 from .shaders import CURVE_SIZE, LUT_SIZE, MAX_LEVELS
 
-CACHE_LIMIT = 12  # TAM uploads kept per process (a 64-tone 256^2 volume is ~5 MB of R8)
+CACHE_LIMIT = 12  # TAM uploads kept per process (a 64-tone 512^2 volume is ~22 MB of R8)
 
 
 def wrap_pad(a: np.ndarray, h_axis: int, w_axis: int) -> np.ndarray:

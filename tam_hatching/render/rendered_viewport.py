@@ -43,6 +43,7 @@ class ViewState:
     frame: eng.FrameLights | None = None
     offscreen: Any = None  # scene-linear, what view_draw shows
     shown: Any = None  # display values, drawn as F12 draws them
+    quad: Any = None  # the full-frame pass's batch
     updates: int = 0
 
     def invalidate(self, names: set[str]) -> None:
@@ -56,7 +57,7 @@ class ViewState:
         for off in (self.offscreen, self.shown):
             if off is not None:
                 off.free()
-        self.offscreen = self.shown = None
+        self.offscreen = self.shown = self.quad = None
         self.drawer.batches.clear()
 
 
@@ -108,11 +109,13 @@ def frame_height(perspective_matrix: Any, corners: Any, region_height: int) -> f
     return max(ys) - min(ys)
 
 
-def image_height(scene: Any, rv3d: Any, region_height: int) -> float:
+def image_height(scene: Any, rv3d: Any, region_height: int, space: Any = None) -> float:
     """How tall an image the viewport stands for, for the stroke size: in camera view the camera frame's
-    height in the region (what F12 renders, at the render's size), else the region's.
+    height in the region (what F12 renders, at the render's size), else the region's.  ``space``: the
+    SpaceView3D, whose local camera, if it has one, is the one looked through.
     """
-    cam = getattr(scene, "camera", None)
+    local = getattr(space, "camera", None) if getattr(space, "use_local_camera", False) else None
+    cam = local or getattr(scene, "camera", None)
     if rv3d is None or cam is None or cam.type != "CAMERA" or rv3d.view_perspective != "CAMERA":
         return float(region_height)
     corners = [cam.matrix_world @ v for v in cam.data.view_frame(scene=scene)]
@@ -154,14 +157,16 @@ def draw_view(
         state.drawer.draw_lines(state.items, view, s, width, height)
     curve = frame.curve if frame.curve is not None else eng.cached_standard_curve()
     shader = shaders.get_linear_pass_shader()
-    quad = batch_for_shader(shader, "TRI_FAN", {"pos": ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))})
+    if state.quad is None:
+        corners = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))
+        state.quad = batch_for_shader(shader, "TRI_FAN", {"pos": corners})
     with state.offscreen.bind():
         gpu.state.depth_test_set("NONE")
         gpu.state.blend_set("NONE")
         shader.uniform_sampler("image", state.shown.texture_color)
         shader.uniform_sampler("display_curve", gpu_textures.display_curve_texture(curve))
         shader.uniform_float("display_black", float(curve.forward(0.0)))
-        quad.draw(shader)
+        state.quad.draw(shader)
     return state.offscreen
 
 
@@ -186,7 +191,7 @@ def view_draw(engine: Any, context: Any, depsgraph: Any) -> None:
         update_state(state, depsgraph, first=True, space=getattr(context, "space_data", None))
     region = context.region
     rv3d = context.region_data
-    tall = image_height(depsgraph.scene_eval, rv3d, region.height)
+    tall = image_height(depsgraph.scene_eval, rv3d, region.height, getattr(context, "space_data", None))
     off = draw_view(state, depsgraph, region_view(rv3d), region.width, region.height, tall)
     gpu.state.blend_set("ALPHA_PREMULT")
     engine.bind_display_space_shader(depsgraph.scene)

@@ -267,7 +267,7 @@ def _draw_callback() -> None:
         if state.dirty:
             _schedule_refresh()
             return
-        tall = viewport.image_height(depsgraph.scene_eval, rv3d, region.height)
+        tall = viewport.image_height(depsgraph.scene_eval, rv3d, region.height, space)
         draw_preview(
             state,
             depsgraph,

@@ -20,12 +20,13 @@ from .. import jobs
 from ..authoring import canvas as gpen
 from ..authoring import operators as authoring_operators
 from ..core.images import contact_sheet
+from ..core.replay import BAKE_SIZES
 from ..core.styles import STYLES
 from ..core.tam import MAX_SIZE, MAX_TONES, MIN_SIZE
 from ..core.tones import tone_table
 from ..nodes import assets as tam_assets
 from ..nodes import operators
-from ..preferences import DEFAULT_LEVELS, DEFAULT_TAM_RESOLUTION, get_preferences
+from ..preferences import DEFAULT_BAKE_RESOLUTION, DEFAULT_LEVELS, DEFAULT_TAM_RESOLUTION, get_preferences
 from .common import draw_cost
 
 CATEGORY = "TAM"
@@ -49,7 +50,7 @@ class TAM_WindowSettings(bpy.types.PropertyGroup):
     )
     bake_resolution: IntProperty(
         name="Resolution",
-        default=256,
+        default=DEFAULT_BAKE_RESOLUTION,
         min=MIN_SIZE,
         max=MAX_SIZE,  # type: ignore
         subtype="PIXEL",
@@ -57,7 +58,7 @@ class TAM_WindowSettings(bpy.types.PropertyGroup):
     )
     bake_levels: IntProperty(
         name="Levels",
-        default=4,
+        default=len(BAKE_SIZES),
         min=1,
         max=8,  # type: ignore[valid-type]
         description="Resolution levels, each half the size of the one before",

@@ -19,6 +19,7 @@ from helpers.render_scene import read_png
 pytestmark = pytest.mark.blender
 
 SNIPPET = r"""
+import shutil
 import sys
 import tam_hatching
 from tam_hatching import versioning
@@ -39,7 +40,7 @@ def state():
     return {
         "stroke_scale": [ob.tam_hatching.stroke_scale, ob.tam_hatching.is_property_set("stroke_scale")],
         "size": [sc.tam_hatching.default_size, sc.tam_hatching.default_levels],
-        "stamp": sc.get(versioning.DEFAULTS_KEY),
+        "stamp": [sc.tam_hatching.defaults_version, sc.tam_hatching.is_property_set("defaults_version")],
     }
 
 
@@ -73,10 +74,10 @@ ob.tam_hatching.property_unset("stroke_scale")
 sc.tam_hatching.property_unset("default_size")
 sc.tam_hatching.property_unset("default_levels")
 bpy.ops.wm.save_as_mainfile(filepath=out + "/now.blend")
+sc.tam_hatching.property_unset("defaults_version")  # the earlier version had no stamp
 tam_hatching.unregister()
-for s in bpy.data.scenes:
-    s.pop(versioning.DEFAULTS_KEY, None)
 bpy.ops.wm.save_as_mainfile(filepath=out + "/earlier.blend")
+shutil.copy(out + "/earlier.blend", out + "/earlier_copy.blend")
 tam_hatching.register()
 
 bpy.ops.wm.open_mainfile(filepath=out + "/earlier.blend")
@@ -90,6 +91,11 @@ res["now"] = state()
 render("now_opened")
 bpy.ops.wm.open_mainfile(filepath=out + "/other.blend")
 res["other"] = state()
+# Opened while the add-on was off, then enabled: versioned as it registers.
+tam_hatching.unregister()
+bpy.ops.wm.open_mainfile(filepath=out + "/earlier_copy.blend")
+tam_hatching.register()
+res["enabled_over"] = state()
 emit(res)
 """
 
@@ -98,12 +104,14 @@ def test_files_from_before_keep_their_look_and_new_ones_get_the_new_defaults(
     tmp_path: Path, blender_user_dirs: UserDirs
 ) -> None:
     r = run_bpy(SNIPPET, args=[str(tmp_path)], user_dirs=blender_user_dirs).result
-    assert r["new_scene"] == {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": None}
+    # Stamped in memory as soon as it is opened (so an auto-save carries the stamp too).
+    assert r["new_scene"] == {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": [2, True]}
     # Opened: the earlier defaults written in, stamped; saved and opened again, nothing more to do.
-    assert r["earlier"] == {"stroke_scale": [4.0, True], "size": [256, 4], "stamp": 2}
+    assert r["earlier"] == {"stroke_scale": [4.0, True], "size": [256, 4], "stamp": [2, True]}
     assert r["earlier_saved_again"] == r["earlier"]
-    assert r["now"] == {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": 2}
-    assert r["other"] == {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": None}
+    assert r["now"] == {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": [2, True]}
+    assert r["other"] == {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": [2, True]}
+    assert r["enabled_over"] == r["earlier"]
 
     earlier, opened = read_png(tmp_path / "earlier.png"), read_png(tmp_path / "earlier_opened.png")
     current, now = read_png(tmp_path / "current.png"), read_png(tmp_path / "now_opened.png")
