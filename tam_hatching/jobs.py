@@ -30,6 +30,7 @@ from .preferences import (
     DEFAULT_TONE_COUNT,
     get_preferences,
 )
+from .render.shaders import MAX_LEVELS
 
 # Every report of this add-on's operators, newest last: scripts (and tests) can read what happened.
 REPORTS: list[tuple[str, str]] = []
@@ -153,7 +154,8 @@ def resolution_property(description: str, default: int = DEFAULT_TAM_RESOLUTION)
 
 def levels_property(description: str, default: int = DEFAULT_LEVELS) -> Any:
     """The Levels option of an operator that makes a TAM."""
-    return IntProperty(name="Levels", default=default, min=1, max=8, description=description)
+    # No more than the shaders take: a TAM with more levels would not render.
+    return IntProperty(name="Levels", default=default, min=1, max=MAX_LEVELS, description=description)
 
 
 class _JobOperator:

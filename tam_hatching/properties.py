@@ -27,6 +27,7 @@ from .core.styles import STYLES
 from .core.tam import MAX_SIZE, MAX_TONES
 from .nodes.assets import poll_tam
 from .preferences import DEFAULT_LEVELS, DEFAULT_TAM_RESOLUTION
+from .render.shaders import MAX_LEVELS
 
 SCHEME_ITEMS = [
     ("VOLUME", "Volume", "Webb 2002 volume texture: tone on the third texture axis; colour TAMs in colour"),
@@ -215,7 +216,9 @@ class TAM_SceneSettings(bpy.types.PropertyGroup):
         max=MAX_SIZE,
         description="Finest level of the built-in TAM (power of two)",
     )
-    default_levels: IntProperty(update=_tag, name="Default Levels", default=DEFAULT_LEVELS, min=1, max=6)
+    default_levels: IntProperty(
+        update=_tag, name="Default Levels", default=DEFAULT_LEVELS, min=1, max=MAX_LEVELS
+    )
     default_seed: IntProperty(update=_tag, name="Default Seed", default=1, min=0)
     tone_from: EnumProperty(
         update=_tag,

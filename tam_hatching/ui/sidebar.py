@@ -27,6 +27,7 @@ from ..core.tones import tone_table
 from ..nodes import assets as tam_assets
 from ..nodes import operators
 from ..preferences import DEFAULT_BAKE_RESOLUTION, DEFAULT_LEVELS, DEFAULT_TAM_RESOLUTION, get_preferences
+from ..render.shaders import MAX_LEVELS
 from .common import draw_cost
 
 CATEGORY = "TAM"
@@ -60,7 +61,7 @@ class TAM_WindowSettings(bpy.types.PropertyGroup):
         name="Levels",
         default=len(BAKE_SIZES),
         min=1,
-        max=8,  # type: ignore[valid-type]
+        max=MAX_LEVELS,  # type: ignore[valid-type]
         description="Resolution levels, each half the size of the one before",
     )
     bake_unreached: EnumProperty(
@@ -109,7 +110,7 @@ class TAM_WindowSettings(bpy.types.PropertyGroup):
         name="Levels",
         default=DEFAULT_LEVELS,
         min=1,
-        max=8,  # type: ignore[valid-type]
+        max=MAX_LEVELS,  # type: ignore[valid-type]
         description="Resolution levels",
     )
     gen_seed: IntProperty(name="Seed", default=1, min=0, description="Random seed")  # type: ignore
