@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import bpy
 from bpy.props import IntProperty
 
@@ -22,26 +24,26 @@ DEFAULT_TONE_COUNT = 64
 DEFAULT_CANDIDATE_COUNT = DEFAULT_CANDIDATES
 
 
+def _resolution(name: str, description: str, default: int) -> Any:
+    return IntProperty(
+        name=name, description=description, default=default, min=MIN_SIZE, max=MAX_SIZE, subtype="PIXEL"
+    )
+
+
 class TAM_AddonPreferences(bpy.types.AddonPreferences):
     bl_idname = ADDON_PACKAGE
 
-    tam_resolution: IntProperty(  # type: ignore[valid-type]
-        name="TAM Resolution",
-        description="Width and height in pixels of the finest image of a new generated tonal art map "
+    tam_resolution: _resolution(  # type: ignore[valid-type]
+        "TAM Resolution",
+        "Width and height in pixels of the finest image of a new generated tonal art map "
         "(coarser mip levels halve it)",
-        default=DEFAULT_TAM_RESOLUTION,
-        min=MIN_SIZE,
-        max=MAX_SIZE,
-        subtype="PIXEL",
+        DEFAULT_TAM_RESOLUTION,
     )
-    bake_resolution: IntProperty(  # type: ignore[valid-type]
-        name="Bake Resolution",
-        description="Finest image of a tonal art map baked from a Grease Pencil drawing: a stroke of "
-        "radius r is 2 r x resolution texels wide, so this sets how bold the drawing prints",
-        default=DEFAULT_BAKE_RESOLUTION,
-        min=MIN_SIZE,
-        max=MAX_SIZE,
-        subtype="PIXEL",
+    bake_resolution: _resolution(  # type: ignore[valid-type]
+        "Bake Resolution",
+        "Finest image of a tonal art map baked from a Grease Pencil drawing: a stroke of radius r is "
+        "2 r x resolution texels wide, so this sets how bold the drawing prints",
+        DEFAULT_BAKE_RESOLUTION,
     )
     tone_count: IntProperty(  # type: ignore[valid-type]
         name="Tones",

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .raster import LUMA
-from .tam import Tam
+from .tam import Tam, darkness
 
 LAYOUTS = ("full", "paper")
 MAX_BINS = 7
@@ -251,7 +251,7 @@ def volume_edge_tones(
     j = np.argmax(above, axis=1)[passes]
     b0, b1 = blend[passes, j - 1], blend[passes, j]
     crossings = np.sort(j - 1 + (EDGE_INK - b0) / (b1 - b0))  # in slices (0: paper)
-    slice_dark = 1.0 - light.astype(np.float64).mean(axis=(1, 2)) / 255.0
+    slice_dark = darkness(light, False)
     knots = tone_knots(slice_dark)
     grid = np.linspace(0.0, 1.0, 257)
     cut = np.searchsorted(crossings, np.interp(grid, knots, np.arange(len(knots)))) / points

@@ -20,8 +20,7 @@ from typing import Any
 import numpy as np
 
 from ..core import pack, pack_cache
-from ..core.raster import LUMA
-from ..core.tam import Tam
+from ..core.tam import Tam, darkness
 from ..nodes.assets import cache_dir
 from .shaders import CURVE_SIZE, LUT_SIZE, MAX_LEVELS
 
@@ -42,8 +41,7 @@ def _flip_rows(a: np.ndarray, h_axis: int) -> np.ndarray:
 
 def slice_darkness(stack: np.ndarray) -> np.ndarray:
     """Mean darkness (1 - value/255, Rec. 709 luma for RGB) of each slice of a (T, s, s, C) uint8 stack."""
-    mean = stack.sum(axis=(1, 2), dtype=np.uint64) / (255.0 * stack.shape[1] * stack.shape[2])  # (T, C)
-    return 1.0 - (mean[:, 0] if mean.shape[-1] == 1 else mean[:, :3] @ LUMA)
+    return darkness(stack[..., 0], False) if stack.shape[-1] == 1 else darkness(stack[..., :3], True)
 
 
 def volume_arrays(vp: Any) -> list[np.ndarray]:

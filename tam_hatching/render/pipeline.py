@@ -1008,6 +1008,11 @@ class FrameLights:
     def shadow_texture(self) -> Any:
         return self.shadow[0] if self.shadow is not None else None
 
+    @property
+    def shown_curve(self) -> Any:
+        """The display curve the frame is shown through: the scene's, else the 'Standard' view's."""
+        return self.curve if self.curve is not None else cached_standard_curve()
+
     def free(self) -> None:
         self.shadow = None  # GPU textures are freed with their last reference
 
@@ -1161,7 +1166,7 @@ def make_scene_ubo(settings: Any, view: View, frame: FrameLights, linear_output:
     no_world = frame.world is None or frame.world.is_black
     if not lights and no_world:
         lights = [scene_tone.headlight(view.direction)]
-    curve = frame.curve if frame.curve is not None else cached_standard_curve()
+    curve = frame.shown_curve
     data = shaders.pack_scene_data(
         view.view_proj,
         view.position,

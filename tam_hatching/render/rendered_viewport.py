@@ -155,7 +155,7 @@ def draw_view(
         fb.clear(color=(*(float(c) for c in s.paper_color), 1.0), depth=1.0)
         state.drawer.draw_items(state.items, ubo, frame.shadow_texture, frame.curve)
         state.drawer.draw_lines(state.items, view, s, width, height)
-    curve = frame.curve if frame.curve is not None else eng.cached_standard_curve()
+    curve = frame.shown_curve
     shader = shaders.get_linear_pass_shader()
     if state.quad is None:
         corners = ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0))

@@ -14,17 +14,15 @@ import numpy as np
 import pytest
 
 from helpers.blender import UserDirs, run_bpy
-from helpers.render_scene import read_png
+from helpers.render_scene import SCENE_PRELUDE, read_png
 
 pytestmark = pytest.mark.blender
 
-SNIPPET = r"""
+SNIPPET = (
+    SCENE_PRELUDE
+    + r"""
 import shutil
-import sys
-import tam_hatching
-from tam_hatching import versioning
 
-tam_hatching.register()
 out = sys.argv[1]
 
 
@@ -44,17 +42,11 @@ def state():
     }
 
 
-bpy.ops.wm.read_homefile(use_empty=True)
-sc = bpy.context.scene
+sc = scene
 bpy.ops.mesh.primitive_uv_sphere_add(radius=1.0)
 bpy.context.active_object.name = "Sphere"
-sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
-sc.collection.objects.link(sun)
-sun.rotation_euler = (0.6, 0.2, 0.0)
-cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
-sc.collection.objects.link(cam)
-sc.camera = cam
-cam.location, cam.rotation_euler = (0.0, -3.2, 0.0), (1.5708, 0.0, 0.0)
+add_sun(energy=10.0).rotation_euler = (0.6, 0.2, 0.0)  # strength 10: the sphere mostly lit
+add_camera(location=(0.0, -3.2, 0.0), rotation=(math.pi / 2, 0.0, 0.0))
 sc.render.resolution_x, sc.render.resolution_y = 160, 120
 sc.render.image_settings.file_format = "PNG"
 sc.render.dither_intensity = 0.0
@@ -98,6 +90,7 @@ tam_hatching.register()
 res["enabled_over"] = state()
 emit(res)
 """
+)
 
 
 def test_files_from_before_keep_their_look_and_new_ones_get_the_new_defaults(
