@@ -261,6 +261,14 @@ class TAM_SceneSettings(bpy.types.PropertyGroup):
                 "Absolute",
                 "Strokes keep their width in pixels at any size: a larger render draws more, finer strokes",
             ),
+            (
+                "WORLD",
+                "World",
+                "Strokes belong to the surface, as a texture: the TAM's levels keep their width on screen "
+                "only within their range, and closer or farther surfaces draw them wider or finer (as "
+                "earlier versions did); Relative and Absolute read finer or coarser octaves of the TAM "
+                "there, so every distance draws one pen width",
+            ),
         ],
         default="RELATIVE",
     )

@@ -129,20 +129,19 @@ vec3 levels_at(int l0, float f, vec2 st, vec4 v)
   return c;
 }
 
-/* Anisotropic level of detail: where the pixel's footprint is long and thin (a surface seen at a grazing
- * angle), up to MAX_ANISO samples spread along its long axis, each at the level of detail of the short
- * axis (or of the long one / MAX_ANISO where it is longer still), instead of one blurred sample at the
- * level of the long axis. */
+/* One octave of the TAM at st (already scaled): anisotropic level of detail, where the pixel's footprint
+ * is long and thin (a surface seen at a grazing angle), up to MAX_ANISO samples spread along its long axis,
+ * each at the level of detail of the short axis (or of the long one / MAX_ANISO where it is longer still),
+ * instead of one blurred sample at the level of the long axis.  ``lod``: the level of detail of this
+ * octave, ``rho``: log2 of its texels per pixel (without the bias), ``n``: the samples, ``axis``: the long
+ * axis, ``pin``: the one level to read (-1: the level of detail picks and blends two).  The tone of this
+ * octave is g_dark. */
 #define MAX_ANISO 4
-vec3 hatch_at(vec2 st, vec2 dx, vec2 dy)
+vec3 hatch_octave(vec2 st, vec2 axis, int n, float lod, float rho, int pin)
 {
-  float lx = length(dx), ly = length(dy);
-  float major = max(lx, ly), minor = min(lx, ly);
-  int n = int(clamp(floor(major / max(minor, 1e-12)), 1.0, float(MAX_ANISO)));
-  float f;
-  float rho = major / float(n) * obj.level_size_a.x;
-  g_rho = log2(max(rho, 1e-12));
-  int l0 = level_of(g_rho + obj.options.z, f);
+  float f = 0.0;
+  g_rho = rho;
+  int l0 = pin >= 0 ? pin : level_of(lod, f);
   vec2 c0, c1, c2;
   vec3 e;
   int m = tile_cells(st, c0, c1, c2, e);
@@ -151,7 +150,6 @@ vec3 hatch_at(vec2 st, vec2 dx, vec2 dy)
    * would show the bands as grey strokes.  The nearest patch alone (hard borders). */
   m = min(m, 1);
 #endif
-  vec2 axis = lx > ly ? dx : dy;
   float dark = g_dark;
   /* Loops of n and m, not guarded steps up to MAX_ANISO / 3: on a SIMD rasterizer (llvmpipe) masked-off
    * code still runs, a loop runs only as often as the pixels drawn together need. */
@@ -166,6 +164,94 @@ vec3 hatch_at(vec2 st, vec2 dx, vec2 dy)
     }
     b /= float(n);
     c = k == 0 ? b : c * b;
+  }
+  g_dark = dark;
+  return c;
+}
+
+/* Infinite zoom: the TAM's levels span a footprint range of 2^(N_LEVELS - 1); beyond it (a surface close to
+ * the camera, a UV square stretched over a large floor, a far or densely unwrapped surface) the finest level
+ * would be magnified or the coarsest minified, and strokes would balloon or grey.  There the TAM is read at
+ * st x 2^k, the octave k that brings the footprint back into the range, so strokes keep their width on
+ * screen at any distance.  Two neighbouring octaves are blended as overlapping patches are (tile_cells): each
+ * takes a share of the tone in log-reflectance, 1 - d_k = (1 - d)^share_k, and their reflectances multiply.
+ * The TAM nests in tone (a lighter tone is a subset of a darker one's strokes), so as one octave's share
+ * falls its strokes drop out one by one while the other's come in: no stroke is greyed, the threshold
+ * scheme stays binary, and the mean tone is kept (independent patterns: the product of the means).  Each
+ * octave reads the TAM at its own offset, so two octaves do not show the same strokes at two sizes.  Inside
+ * the range k = 0: the levels alone, as before.  Beyond it each octave reads one level, the finest (close)
+ * or the coarsest (far): a blend of two levels greys the strokes one has and the other not, and the octave
+ * blend takes its place there. */
+#define OCTAVE_MAX 24.0
+#define OCTAVE_WRAP 64.0 /* tiles (octave_st) */
+
+/* The blend weight of the second octave over an octave's step x in [0, 1): over the whole step (not its
+ * middle half, as the levels blend in level_of), since the octaves share no strokes: a steeper ramp swaps
+ * strokes faster as the camera moves (at 1 % closer, up to 0.05 of a 16 px block's darkness against 0.01
+ * in a level blend). */
+float octave_ramp(float x)
+{
+  return clamp(x, 0.0, 1.0);
+}
+
+/* Octave k's place in stroke space: st itself at k = 0 (the levels' own octave, as inside the range);
+ * else st wrapped before scaling (an octave 2^k finer would otherwise lose its texels to float precision)
+ * and offset at random, so two octaves do not show the same strokes at two sizes. */
+vec2 octave_st(vec2 st, float k)
+{
+  if (k == 0.0) {
+    return st;
+  }
+  vec2 sw = st - OCTAVE_WRAP * floor(st / OCTAVE_WRAP);
+  return sw * exp2(k) + 16.0 * hash22(vec2(k * 0.7548777, obj.tile_vary.w + 11.0));
+}
+
+vec3 hatch_at(vec2 st, vec2 dx, vec2 dy)
+{
+  if (any(isnan(vec4(st, dx))) || any(isinf(vec4(st, dx))) || any(isnan(dy)) || any(isinf(dy))) {
+    /* A broken UV map (NaN or infinite coordinates): the tone as flat grey, not NaN pixels. */
+    return vec3(1.0 - g_dark);
+  }
+  float lx = length(dx), ly = length(dy);
+  float major = max(lx, ly), minor = min(lx, ly);
+  int n = int(clamp(floor(major / max(minor, 1e-12)), 1.0, float(MAX_ANISO)));
+  float rho = log2(max(major / float(n) * obj.level_size_a.x, 1e-12));
+  float lod = rho + obj.options.z;
+  vec2 axis = lx > ly ? dx : dy;
+  /* The octaves: k0 alone, or k0 and k1 with k1's share w1. */
+  float k0 = 0.0, k1 = 0.0, w1 = 0.0;
+  int pin = 0;
+  float hi = level_lod(N_LEVELS - 1);
+  if (obj.octave.x > 0.5 && lod < 0.0) {
+    float o = min(floor(-lod), OCTAVE_MAX); /* k0's level of detail lod + o lies in (-1, 0] */
+    k0 = o;
+    k1 = o + 1.0;
+    w1 = octave_ramp(-(lod + o));
+  }
+  else if (obj.octave.x > 0.5 && lod > hi && N_LEVELS > 1) {
+    float o = min(floor(lod - hi), OCTAVE_MAX); /* k0's lies in [hi, hi + 1) */
+    k0 = -o;
+    k1 = -o - 1.0;
+    w1 = octave_ramp(lod - o - hi);
+    pin = N_LEVELS - 1;
+  }
+  if (k0 == 0.0 && w1 == 0.0) {
+    return hatch_octave(st, axis, n, lod, rho, -1);
+  }
+  float dark = g_dark;
+  vec3 c = vec3(1.0);
+  for (int i = 0; i < (w1 > 0.0 && w1 < 1.0 ? 2 : 1); i++) {
+    float k = (i == 0 && w1 < 1.0) ? k0 : k1;
+    float share = w1 > 0.0 && w1 < 1.0 ? (i == 0 ? 1.0 - w1 : w1) : 1.0;
+    float s = exp2(k);
+#ifdef SCHEME_BLEND6
+    g_dark = dark; /* six-tone weights are per vertex: the octaves mix linearly (see hatch_octave) */
+    vec3 b = hatch_octave(octave_st(st, k), axis * s, n, lod + k, rho + k, pin);
+    c = i == 0 ? b : mix(c, b, w1);
+#else
+    g_dark = 1.0 - pow(max(1.0 - dark, 0.0), share);
+    c *= hatch_octave(octave_st(st, k), axis * s, n, lod + k, rho + k, pin);
+#endif
   }
   g_dark = dark;
   return c;

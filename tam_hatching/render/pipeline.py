@@ -903,6 +903,7 @@ class Drawer:
             checker_scale=texture.checker if albedo_kind else 0.0,
             tile_vary=it.tile_vary,
             edge_tones=tex.edge_tones,
+            octaves=self.octaves,
         )
         obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
         return obj_ubo, tex, mod, alpha_images, opaque
@@ -912,9 +913,13 @@ class Drawer:
     # output) times the stroke size factor.  Its log2 is added to every object's level bias.
     scale = 1.0
 
+    # Octaves of the TAM beyond its levels' range (hatch_frag.glsl), off with World stroke size.
+    octaves = True
+
     def size_for(self, settings: Any, height: float, supersample: int = 1) -> None:
         """Strokes and lines for an image ``height`` output pixels tall, drawn at ``supersample`` x."""
         self.scale = supersample * stroke_size_factor(settings, height)
+        self.octaves = getattr(settings, "stroke_size", "RELATIVE") != "WORLD"
 
     def draw_lines(
         self,
@@ -1197,7 +1202,7 @@ def stroke_size_factor(settings: Any, height: float) -> float:
     """How many times their own width (strokes: a level's texels; lines: the line width) strokes and lines
     are drawn in an image ``height`` pixels tall: with Relative stroke size height / 480, as Freestyle
     scales its Relative line thickness, so that a larger image is the same drawing, sharper; never less
-    than 1 (a stroke narrower than a pixel is grey, not a line).  Absolute: 1.
+    than 1 (a stroke narrower than a pixel is grey, not a line).  Absolute and World: 1.
     """
     if getattr(settings, "stroke_size", "RELATIVE") != "RELATIVE":
         return 1.0

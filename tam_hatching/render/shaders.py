@@ -135,7 +135,7 @@ def pack_scene_data(
 
 
 EDGE_VEC4S = (pack.EDGE_SAMPLES * MAX_LEVELS + 3) // 4  # a row of lookup tones per level
-OBJECT_DATA_FLOATS = 16 + 16 + 4 * 13 + 12 * MAX_SLOTS + 4 + 4 * EDGE_VEC4S
+OBJECT_DATA_FLOATS = 16 + 16 + 4 * 13 + 12 * MAX_SLOTS + 8 + 4 * EDGE_VEC4S
 
 
 def normal_matrix(m3: Any) -> np.ndarray:
@@ -178,6 +178,7 @@ def pack_object_data(
     checker_scale: float = 0.0,
     tile_vary: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
     edge_tones: Any = None,
+    octaves: bool = True,
 ) -> np.ndarray:
     """Float32 array of the ObjectData uniform buffer (see scene_data.glsl).
 
@@ -191,6 +192,8 @@ def pack_object_data(
     ``tile_vary``: (patches on, tile offset u, v, patch seed), see ``pipeline.tile_vary``.
     ``edge_tones``: (levels, EDGE_SAMPLES) the darkness each level is looked up at where it is magnified,
     for darkness 0, 1/32, ... 1 (pack.edge_tones); None, and levels beyond them: the darkness itself.
+    ``octaves``: read the TAM at finer or coarser octaves where the footprint leaves its levels' range, so
+    strokes keep their width on screen at any distance (False: the levels alone, magnified or minified).
     """
     m = np.asarray([list(r) for r in model], dtype=np.float64)
     normal = np.identity(4)
@@ -219,11 +222,12 @@ def pack_object_data(
     data[84 + 8 * MAX_SLOTS : 84 + 12 * MAX_SLOTS] = _per_slot(slot_emission).ravel()
     end = 84 + 12 * MAX_SLOTS
     data[end : end + 4] = tile_vary
+    data[end + 4] = 1.0 if octaves else 0.0
     edge = np.tile(np.linspace(0.0, 1.0, pack.EDGE_SAMPLES, dtype=np.float32), (MAX_LEVELS, 1))
     if edge_tones is not None:
         rows = np.asarray(edge_tones, np.float32).reshape(-1, pack.EDGE_SAMPLES)
         edge[: len(rows)] = rows
-    data[end + 4 : end + 4 + edge.size] = edge.ravel()
+    data[end + 8 : end + 8 + edge.size] = edge.ravel()
     return data
 
 
