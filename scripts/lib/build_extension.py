@@ -1,6 +1,9 @@
-"""Build the Blender extension zip with Blender's own tool (blender_ext.py), then validate it.
+"""Build the Blender extension zips with Blender's own tool (blender_ext.py), then validate them.
 
-Run through `scripts/build`, or import it: tests/install/test_extension.py calls `build()`.
+Run through `scripts/build`, or import it: tests/install/test_extension.py calls `build()` and
+`build_platforms()`. `build()` makes the zip for every platform (all ten Pillow wheels);
+`build_platforms()` one zip per platform of the manifest, each with only that platform's wheels
+(one per Python), which is what a user of that platform needs to download.
 It needs no bpy import, only an interpreter whose site-packages holds the bpy wheel, because
 the tool ships inside that wheel (bpy/<version>/scripts/addons_core/bl_pkg/cli/blender_ext.py).
 
@@ -128,25 +131,56 @@ def validate(zip_path: Path) -> str:
     return run_blender_ext("validate", str(zip_path))
 
 
-def build(output_dir: Path = BUILD_DIR, wheels_dir: Path = WHEELS_DIR) -> Path:
-    """Build and validate the extension zip into output_dir; returns its path."""
+def zip_name(platform: str = "") -> str:
+    """The zip's file name: tam_hatching-0.1.0.zip, or with a platform tam_hatching-0.1.0-linux_x64.zip
+    (the suffix blender_ext.py's --split-platforms adds to --output-filepath).
+    """
+    manifest = read_manifest()
+    suffix = f"-{platform.replace('-', '_')}" if platform else ""
+    return f"{manifest['id']}-{manifest['version']}{suffix}.zip"
+
+
+def _build_validated(output_dir: Path, wheels_dir: Path, platforms: list[str]) -> list[Path]:
+    """One zip for all platforms (platforms empty), or with --split-platforms one for each of platforms."""
     output_dir = Path(output_dir)
     output_dir.mkdir(parents=True, exist_ok=True)
-    manifest = read_manifest()
-    zip_path = output_dir / f"{manifest['id']}-{manifest['version']}.zip"
     staged = stage(output_dir / "extension", ensure_wheels(Path(wheels_dir)))
-    run_blender_ext("build", "--source-dir", str(staged), "--output-filepath", str(zip_path))
-    if not zip_path.is_file():
-        raise RuntimeError(f"blender_ext.py build did not write {zip_path}")
-    validate(zip_path)
-    return zip_path
+    split = ["--split-platforms"] if platforms else []
+    out = output_dir / zip_name()
+    run_blender_ext("build", "--source-dir", str(staged), "--output-filepath", str(out), *split)
+    zips = [output_dir / zip_name(p) for p in platforms] or [out]
+    for zip_path in zips:
+        if not zip_path.is_file():
+            raise RuntimeError(f"blender_ext.py build did not write {zip_path}")
+        validate(zip_path)
+    return zips
+
+
+def build(output_dir: Path = BUILD_DIR, wheels_dir: Path = WHEELS_DIR) -> Path:
+    """Build and validate the all-platform extension zip into output_dir; returns its path."""
+    return _build_validated(output_dir, wheels_dir, [])[0]
+
+
+def build_platforms(output_dir: Path = BUILD_DIR, wheels_dir: Path = WHEELS_DIR) -> dict[str, Path]:
+    """Build and validate one zip per platform the manifest lists; returns {platform: path}.
+
+    Blender's tool keeps the wheels whose platform tag fits and appends a `[build.generated]` table
+    to each zip's manifest naming that one platform and those wheels, so Blender on any other
+    platform refuses to install it.
+    """
+    platforms = list(read_manifest()["platforms"])
+    return dict(zip(platforms, _build_validated(output_dir, wheels_dir, platforms), strict=True))
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--output-dir", type=Path, default=BUILD_DIR, help="where the zip goes (build/)")
+    parser.add_argument("--output-dir", type=Path, default=BUILD_DIR, help="where the zips go (build/)")
     args = parser.parse_args()
-    print(build(args.output_dir))
+    rows = [("all platforms", build(args.output_dir)), *build_platforms(args.output_dir).items()]
+    # One line per zip, its path first: "PATH  SIZE MB  PLATFORM".
+    width = max(len(str(path)) for _, path in rows)
+    for platform, path in rows:
+        print(f"{path!s:<{width}}  {path.stat().st_size / 1e6:5.1f} MB  {platform}")
     return 0
 
 

@@ -1,7 +1,7 @@
 """The extension as users get it: built zip, install, enable/disable cycles, enabling a checkout.
 
 The Blender tests are marked `smoke`, so scripts/test runs them on bpy 5.3, 5.0 and 4.5 LTS; each
-builds the zip with its own Blender's blender_ext.py.
+builds the zips (the one for all platforms and one per platform) with its own Blender's blender_ext.py.
 """
 
 from __future__ import annotations
@@ -128,9 +128,42 @@ def build_module() -> ModuleType:
 
 
 @pytest.fixture(scope="session")
+def blender_ext(build_module: ModuleType) -> ModuleType:
+    """Blender's extension tool (blender_ext.py of the running bpy) as a module, for its platform mapping."""
+    return load_module("tam_blender_ext", build_module.find_blender_ext())
+
+
+@pytest.fixture(scope="session")
 def built_zip(build_module: ModuleType, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The zip, built and validated by the same code as scripts/build, into a temp folder."""
     return build_module.build(output_dir=tmp_path_factory.mktemp("extension-build"))
+
+
+@pytest.fixture(scope="session")
+def platform_zips(build_module: ModuleType, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """The zip for each platform, {platform: path}, built and validated as scripts/build does."""
+    return build_module.build_platforms(output_dir=tmp_path_factory.mktemp("extension-build-platforms"))
+
+
+def package_files() -> set[str]:
+    """What of tam_hatching/ a zip must hold, as paths relative to the package."""
+    return {
+        p.relative_to(REPO_ROOT / "tam_hatching").as_posix()
+        for p in (REPO_ROOT / "tam_hatching").rglob("*")
+        if p.is_file()
+        and "__pycache__" not in p.parts
+        and p.suffix != ".pyc"
+        and not any(part.startswith(".") for part in p.parts)
+    }
+
+
+def wheel_platforms(blender_ext: ModuleType, wheel: str) -> tuple[str, set[str]]:
+    """A wheel file name's Python tag and the Blender platforms it runs on, mapped as Blender's tool does."""
+    _name, _version, python_tag, abi_tag, platform_tags = Path(wheel).name[: -len(".whl")].split("-")
+    assert python_tag == abi_tag, wheel
+    return python_tag, {
+        p for tag in platform_tags.split(".") for p in blender_ext.blender_platforms_from_wheel_platform(tag)
+    }
 
 
 def read_lock(name: str) -> dict[str, str]:
@@ -182,7 +215,7 @@ def test_package_imports_without_bpy() -> None:
     assert Path(run.result["file"]).resolve() == REPO_ROOT / "tam_hatching" / "__init__.py"
 
 
-def test_locks_agree_with_each_other_and_the_manifest(build_module: ModuleType) -> None:
+def test_locks_agree_with_each_other_and_the_manifest(blender_ext: ModuleType) -> None:
     main, lts, newest = (read_lock(name) for name in LOCKS)
     for name, python in LOCKS.items():
         assert f"# python: {python}\n" in (REPO_ROOT / name).read_text(), f"{name}: not # python: {python}"
@@ -215,14 +248,10 @@ def test_locks_agree_with_each_other_and_the_manifest(build_module: ModuleType) 
     assert sorted(manifest["platforms"]) == sorted(PLATFORMS)
     # Map each wheel to Blender platforms the way Blender's own tool does: for every Python the
     # supported Blenders run, one wheel for each platform.
-    tool = load_module("tam_blender_ext", build_module.find_blender_ext())
     covered: dict[str, list[str]] = {}
     for wheel in wheels:
-        _name, _version, python_tag, abi_tag, platform_tags = wheel[: -len(".whl")].split("-")
-        assert python_tag == abi_tag, wheel
-        covered.setdefault(python_tag, []).extend(
-            {p for tag in platform_tags.split(".") for p in tool.blender_platforms_from_wheel_platform(tag)}
-        )
+        python_tag, platforms = wheel_platforms(blender_ext, wheel)
+        covered.setdefault(python_tag, []).extend(platforms)
     assert {tag: sorted(platforms) for tag, platforms in covered.items()} == {
         "cp311": sorted(PLATFORMS),
         "cp313": sorted(PLATFORMS),
@@ -254,16 +283,9 @@ def test_zip_holds_the_package_at_its_top_level(built_zip: Path, build_module: M
     with zipfile.ZipFile(built_zip) as zf:
         names = set(zf.namelist())
     wheels = {f"wheels/{Path(w).name}" for w in build_module.manifest_wheels()}
-    package_files = {
-        p.relative_to(REPO_ROOT / "tam_hatching").as_posix()
-        for p in (REPO_ROOT / "tam_hatching").rglob("*")
-        if p.is_file()
-        and "__pycache__" not in p.parts
-        and p.suffix != ".pyc"
-        and not any(part.startswith(".") for part in p.parts)
-    }
-    assert {"__init__.py", "registration.py", "preferences.py", "core/__init__.py"} <= package_files
-    assert names == {"blender_manifest.toml"} | wheels | package_files
+    package = package_files()
+    assert {"__init__.py", "registration.py", "preferences.py", "core/__init__.py"} <= package
+    assert names == {"blender_manifest.toml"} | wheels | package
     assert not any(n.startswith(("tam_hatching/", "tests/", "scripts/", ".")) for n in names)
 
 
@@ -302,6 +324,97 @@ emit(report)
     python = f"python{sys.version_info.major}.{sys.version_info.minor}"
     assert report["wheels_enabled"] == [f"lib/{python}/site-packages/PIL/__init__.py"], run.stdout
     assert report["wheels_disabled"] == []
+
+
+@pytest.mark.blender
+@pytest.mark.smoke
+def test_platform_zips_hold_only_their_platforms_wheels(
+    platform_zips: dict[str, Path],
+    built_zip: Path,
+    build_module: ModuleType,
+    blender_ext: ModuleType,
+    tmp_path: Path,
+) -> None:
+    assert sorted(platform_zips) == sorted(PLATFORMS)
+    package = {"blender_manifest.toml"} | package_files()
+    for platform, zip_path in platform_zips.items():
+        assert zip_path.name == f"{ADDON_ID}-0.1.0-{platform.replace('-', '_')}.zip"  # validated when built
+        with zipfile.ZipFile(zip_path) as zf:
+            names = set(zf.namelist())
+            manifest = tomllib.loads(zf.read("blender_manifest.toml").decode())
+        # The package whole, and of the wheels exactly one per Python for this platform.
+        wheels = sorted(names - package)
+        assert names >= package, (platform, package - names)
+        tags = {}
+        for wheel in wheels:
+            assert wheel.startswith("wheels/") and wheel.endswith(".whl"), (platform, wheel)
+            python_tag, platforms = wheel_platforms(blender_ext, wheel)
+            assert platform in platforms, (platform, wheel)
+            tags[python_tag] = wheel
+        assert sorted(tags) == ["cp311", "cp313"] and len(wheels) == 2, (platform, wheels)
+        # Blender reads the platform and wheels from [build.generated], which overrides the top level's.
+        generated = manifest["build"]["generated"]
+        assert generated["platforms"] == [platform]
+        assert sorted(generated["wheels"]) == [f"./{w}" for w in wheels]
+        assert zip_path.stat().st_size < built_zip.stat().st_size / 3, (platform, zip_path.stat().st_size)
+
+    # Blender's installer refuses another platform's zip (it says why and exits 0: read the output).
+    this = blender_ext.platform_from_this_system()
+    other = next(p for p in PLATFORMS if p != this)
+    repo_dir = tmp_path / "repo"
+    repo_dir.mkdir()
+    out = build_module.run_blender_ext(
+        "install-files", "--local-dir", str(repo_dir), str(platform_zips[other])
+    )
+    assert f"This platform ({this}) isn't one of ({other})" in out, out
+    assert not (repo_dir / ADDON_ID).exists()
+
+
+@pytest.mark.blender
+@pytest.mark.smoke
+def test_this_platforms_zip_installs_and_imports_its_own_pillow(
+    platform_zips: dict[str, Path],
+    build_module: ModuleType,
+    blender_ext: ModuleType,
+    blender_user_dirs: UserDirs,
+) -> None:
+    # The zip a user of this machine's platform downloads (linux-x64 here): only its wheels inside.
+    zip_path = platform_zips[blender_ext.platform_from_this_system()]
+    repo_dir = blender_user_dirs.extension_repo(REPO)
+    repo_dir.mkdir(parents=True)
+    out = build_module.run_blender_ext("install-files", "--local-dir", str(repo_dir), str(zip_path))
+    assert (repo_dir / ADDON_ID / "__init__.py").is_file(), out
+    # Blender puts the extensions' site-packages ahead of its Python's own when the folder is there at
+    # start-up, as after any earlier session with wheels; a first enable would append it instead, behind
+    # the Pillow of the venv that runs bpy here (Blender's own Python has none).
+    python = f"python{sys.version_info.major}.{sys.version_info.minor}"
+    site = blender_user_dirs.extensions / ".local" / "lib" / python / "site-packages"
+    site.mkdir(parents=True)
+
+    run = run_bpy(
+        LEAK_PROBE
+        + f"""
+import importlib.metadata, io
+mod = enable({EXTENSION_MODULE!r})
+report = {{"file": mod.__file__, "class_count": check_lists({EXTENSION_MODULE!r}, True),
+          "classes": snapshot({EXTENSION_MODULE!r})["classes"]}}
+from PIL import Image
+png = io.BytesIO()
+Image.new("L", (3, 2), 77).save(png, format="PNG")
+back = Image.open(io.BytesIO(png.getvalue()))
+emit({{**report, "pil": sys.modules["PIL"].__file__, "version": importlib.metadata.version("pillow"),
+      "png": [back.size, back.mode, back.getpixel((2, 1))]}})
+""",
+        user_dirs=blender_user_dirs,
+    )
+    report = run.result
+    assert Path(report["file"]).resolve() == (repo_dir / ADDON_ID / "__init__.py").resolve()
+    assert report["class_count"] >= 1
+    assert f"{EXTENSION_MODULE}.preferences.TAM_AddonPreferences" in report["classes"], report
+    # Pillow imports from the wheel that enabling unpacked, and works.
+    assert Path(report["pil"]).resolve() == (site / "PIL" / "__init__.py").resolve(), run.stdout
+    assert {report["version"]} == {Path(w).name.split("-")[1] for w in build_module.manifest_wheels()}
+    assert report["png"] == [[3, 2], "L", 77]
 
 
 @pytest.mark.blender
@@ -407,5 +520,13 @@ def test_build_script(tmp_path: Path) -> None:
         timeout=900,
     )
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    zip_path = Path(proc.stdout.strip().splitlines()[-1])
-    assert zip_path == tmp_path / "tam_hatching-0.1.0.zip" and zip_path.is_file()
+    # One line per zip: "PATH  SIZE MB  PLATFORM", the all-platform zip first.
+    rows = [line.split() for line in proc.stdout.strip().splitlines()]
+    assert [(Path(path).name, platform) for path, _size, _mb, *platform in rows] == [
+        ("tam_hatching-0.1.0.zip", ["all", "platforms"]),
+        *((f"tam_hatching-0.1.0-{p.replace('-', '_')}.zip", [p]) for p in PLATFORMS),
+    ], proc.stdout
+    for path, size, unit, *_ in rows:
+        zip_path = Path(path)
+        assert zip_path.parent == tmp_path and zip_path.is_file()
+        assert unit == "MB" and abs(float(size) - zip_path.stat().st_size / 1e6) <= 0.05, (path, size)
