@@ -63,10 +63,13 @@ def test_tone_fidelity(scheme, tmp_path, tmp_path_factory, blender_user_dirs):
     run = run_bpy(FIDELITY, args=[str(tam), scheme, str(tmp_path)], user_dirs=blender_user_dirs)
     rows = np.array(run.result)
     target = rows[:, 1].copy()
-    if scheme.endswith(":paper"):
-        darkest = {1.0: 63 / 64, 2.0: 62 / 64, 4.0: 60 / 64}
-        target = np.minimum(target, [darkest[d] for d in rows[:, 0]])
     errors = np.abs(rows[:, 2] - target)
+    if scheme.endswith(":paper"):
+        # Where two octaves of the TAM are blended (a footprint just past the coarsest level, as at
+        # distance 4) their darkest slices multiply and reach past one level's: between cap and target.
+        darkest = {1.0: 63 / 64, 2.0: 62 / 64, 4.0: 60 / 64}
+        capped = np.minimum(target, [darkest[d] for d in rows[:, 0]])
+        errors = np.maximum(capped - rows[:, 2], rows[:, 2] - target).clip(0.0)
     for dist in (1.0, 2.0, 4.0):
         sel = rows[:, 0] == dist
         print(scheme, f"distance {dist}:", " ".join(f"{d:.3f}->{m:.3f}" for _, d, m in rows[sel]))
@@ -204,13 +207,12 @@ def test_constant_stroke_size(tmp_path, tmp_path_factory, blender_user_dirs):
         f"the distance-1 image enlarged 2x {w_enlarged:.2f} px"
     )
     # From 1 to 4 the shader moves two levels coarser: strokes keep their size on screen (widths 1.39 and
-    # 1.40 px, spacing 4.6 and 5.0 px).
-    assert max(w_near, w_far) / min(w_near, w_far) < 1.4
-    assert max(near, far) / min(near, far) < 1.5
-    # Controls for the measures. A level of detail one level off draws the strokes 2x as wide: the width
-    # measure reads 1.9x, past its bound (the spacing measure reads such a 2x change as about 1.4x, which
-    # its bound of 1.5 lets through). Closer than 1 there is no finer level, so strokes grow 4x on screen:
-    # the width reads 3.2x (cut crisp there, lib_edge.glsl, so narrower than 4x), the spacing 2.4x.
+    # 1.40 px, spacing 4.6 and 5.0 px). Closer than 1 there is no finer level: the finest is read at a finer
+    # octave (hatch_frag.glsl), and strokes keep their size there too (1.33 px, spacing 4.6 px; before the
+    # octaves they grew 4x on screen: the width read 3.2x, the spacing 2.4x).
+    assert max(w_closest, w_near, w_far) / min(w_closest, w_near, w_far) < 1.4
+    assert max(closest, near, far) / min(closest, near, far) < 1.5
+    # Control for the width measure: a level of detail one level off draws the strokes 2x as wide, which it
+    # reads as 1.9x, past its bound (the spacing measure reads such a 2x change as about 1.4x, which its
+    # bound of 1.5 lets through).
     assert w_enlarged / w_near > 1.4 * 1.2
-    assert w_closest / w_near > 2.5
-    assert closest / near > 2.0

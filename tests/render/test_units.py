@@ -107,7 +107,8 @@ def test_scene_and_object_buffer_layout():
     assert list(obj[48:50]) == [64.0, 32.0] and list(obj[56:58]) == [0.0, 1.0]  # sizes, lods
     # The edge tones are the last vec4s: a row per level (levels not given: the darkness itself), zeros.
     edge, n = -4 * shaders.EDGE_VEC4S, pack.EDGE_SAMPLES
-    assert list(obj[edge - 4 : edge]) == [1.0, 0.25, 0.5, 9.0]  # tile_vary
+    assert list(obj[edge - 8 : edge - 4]) == [1.0, 0.25, 0.5, 9.0]  # tile_vary
+    assert list(obj[edge - 4 : edge]) == [1.0, 0.0, 0.0, 0.0]  # octaves on (the default)
     assert obj[edge : edge + n] == pytest.approx(np.linspace(0.0, 0.5, n))
     assert obj[edge + n : edge + 2 * n] == pytest.approx(np.linspace(0.0, 0.7, n))
     identity = np.tile(np.linspace(0.0, 1.0, n), shaders.MAX_LEVELS)
