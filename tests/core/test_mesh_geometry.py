@@ -1,0 +1,68 @@
+"""Mesh geometry: curvature against the analytic torus and sphere, validation, untidy meshes."""
+
+import numpy as np
+import pytest
+
+from helpers import meshes
+from helpers.meshes import untidy_mesh
+from tam_hatching.core.mesh_geometry import MeshGeometry, validate
+
+
+def _line_angle_deg(a, b):
+    """Angle between unit rows as lines (sign-free), degrees."""
+    return np.degrees(np.arccos(np.clip(np.abs((a * b).sum(axis=1)), 0, 1)))
+
+
+def test_torus_curvatures_and_directions_match_the_analytic_ones():
+    big, small = 1.0, 0.35
+    p, t, tube = meshes.torus(big, small)
+    c = MeshGeometry.of(p, t).curvature()
+    # Around the tube |k| = 1/small; along the ring k = cos(v) / (big + small cos(v)).
+    cos_v = (np.hypot(p[:, 0], p[:, 1]) - big) / small
+    assert np.median(np.abs(c.major * small - 1)) < 0.02
+    assert np.median(np.abs(c.minor - cos_v / (big + small * cos_v))) < 0.02
+    assert np.median(_line_angle_deg(c.major_direction, tube)) < 2
+    assert np.abs((c.major_direction * c.minor_direction).sum(axis=1)).max() < 1e-9
+
+
+def test_sphere_is_isotropic_with_curvature_one_over_radius():
+    p, t = meshes.sphere(radius=2.0)
+    geo = MeshGeometry.of(p, t)
+    c = geo.curvature()
+    assert np.median(c.major) == pytest.approx(0.5, rel=0.02)
+    assert np.median(c.minor) == pytest.approx(0.5, rel=0.02)
+    assert (geo.normal * p).sum(axis=1).min() > 0  # outward
+    assert geo.vertex_area.sum() == pytest.approx(4 * np.pi * 4, rel=0.01)
+
+
+@pytest.mark.parametrize(
+    ("positions", "triangles", "match"),
+    [
+        (np.zeros((0, 3)), np.zeros((0, 3), int), "empty mesh"),
+        (np.zeros((3, 3)), np.zeros((0, 3), int), "empty mesh"),
+        (np.array([[0, 0, 0], [1, 0, 0], [np.nan, 1, 0]]), [[0, 1, 2]], "NaN or infinite"),
+        (np.eye(3), [[0, 1, 3]], r"indices must be in \[0, 2\]"),
+        (np.eye(3), [[0, 1, -1]], r"indices must be in \[0, 2\]"),
+        (np.eye(3)[:, :2], [[0, 1, 2]], r"shape \(V, 3\)"),
+        (np.eye(3), [[0, 1]], r"shape \(F, 3\)"),
+        (np.eye(3), [[0.0, 1.0, 2.0]], "integer"),
+    ],
+)
+def test_bad_input_is_refused_with_a_clear_message(positions, triangles, match):
+    with pytest.raises(ValueError, match=match):
+        validate(positions, np.asarray(triangles))
+    with pytest.raises(ValueError, match=match):
+        MeshGeometry.of(positions, np.asarray(triangles))
+
+
+def test_untidy_mesh_gives_finite_output():
+    p, t, n = untidy_mesh()
+    geo = MeshGeometry.of(p, t)
+    c = geo.curvature()
+    for a in (geo.normal, geo.e1, geo.e2, geo.edge_weight, c.major, c.minor, c.major_direction):
+        assert np.isfinite(a).all()
+    assert np.allclose(np.linalg.norm(geo.normal, axis=1), 1)
+    assert geo.vertex_area[n] == 0 and geo.vertex_area[n + 1] == 0  # loose
+    assert (geo.edge_weight >= 0).all()
+    # The torus part keeps its curvature despite the clutter.
+    assert np.median(np.abs(c.major[:n] * 0.35 - 1)) < 0.05
