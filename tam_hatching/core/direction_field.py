@@ -68,26 +68,21 @@ class _ConnectionLaplacian:
     """y = (L + diag(m)) z for the energy above, by bincount over the edge list."""
 
     def __init__(self, geo: MeshGeometry, transport: np.ndarray, mass: np.ndarray) -> None:
-        self.i, self.j = geo.edges[:, 0], geo.edges[:, 1]
-        self.w = geo.edge_weight
-        self.r = transport
+        i, j = geo.edges[:, 0], geo.edges[:, 1]
+        w = geo.edge_weight
         self.n = len(mass)
-        self.diag: np.ndarray = (
-            mass + np.bincount(self.i, self.w, self.n) + np.bincount(self.j, self.w, self.n)
-        )
+        # E = sum w |z_j - r z_i|^2: dE/dz_j* = w (z_j - r z_i), dE/dz_i* = w (z_i - conj(r) z_j); both
+        # off-diagonal halves go through one bincount per component.
+        self.src = np.concatenate([i, j])
+        self.dst = np.concatenate([j, i])
+        self.coef = np.concatenate([w * transport, w * np.conj(transport)])
+        self.diag: np.ndarray = mass + np.bincount(self.src, np.concatenate([w, w]), self.n)
 
     def __call__(self, z: np.ndarray) -> np.ndarray:
-        # E = sum w |z_j - r z_i|^2: dE/dz_j* = w (z_j - r z_i), dE/dz_i* = w (z_i - conj(r) z_j).
-        to_j = self.w * self.r * z[self.i]
-        to_i = self.w * np.conj(self.r) * z[self.j]
-        off = _cbincount(self.j, to_j, self.n) + _cbincount(self.i, to_i, self.n)
+        v = self.coef * z[self.src]
+        off = np.bincount(self.dst, v.real, self.n) + 1j * np.bincount(self.dst, v.imag, self.n)
         out: np.ndarray = self.diag * z - off
         return out
-
-
-def _cbincount(index: np.ndarray, values: np.ndarray, n: int) -> np.ndarray:
-    out: np.ndarray = np.bincount(index, values.real, n) + 1j * np.bincount(index, values.imag, n)
-    return out
 
 
 def _pcg(
@@ -123,7 +118,7 @@ def direction_field(
     symmetry: int = 2,
     smoothing: float | None = None,
     guide_weight: float = 0.5,
-    tol: float = 1e-5,
+    tol: float = 1e-4,
     max_iter: int = 2000,
 ) -> DirectionField:
     """The smooth field on geo following the major curvature direction where the curvature is one-way.

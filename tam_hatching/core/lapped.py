@@ -10,11 +10,16 @@ After Praun, Finkelstein and Hoppe, "Lapped Textures" (SIGGRAPH 2000), as Praun 
   search on (patch, vertex) pairs), out to the splotch's largest radius and one ring more, so that every
   face touching a vertex the splotch covers lies wholly in the patch.
 - Coordinates per patch: integrated along the growth's shortest-path tree from the field's direction
-  (sign, or quarter turn for a cross field, chosen to agree with the tree parent), then refined by
-  conjugate gradients on the least-squares problem sum over the patch's faces of
-  area * (|grad u - s a|^2 + |grad v - s b|^2), where a and b are the field's direction and its
-  perpendicular rotated by the stroke angle and s the tiles per mesh unit: grad u runs along the field
-  and a mesh unit spans s tiles. Each patch is shifted by its own random offset in the tile.
+  (sign, or quarter turn for a cross field, chosen to agree with the tree parent), much as a discrete
+  exponential map (Schmidt, Grimm, Wyvill, "Interactive Decal Compositing with Discrete Exponential
+  Maps", SIGGRAPH 2006) but in the field's frame: grad u runs along the field rotated by the stroke
+  angle, grad v across it, s tiles per mesh unit. Optionally (`iterations` > 0) refined by block
+  conjugate gradients on the least-squares problem sum over the patch's faces of w * area *
+  (|grad u - s a|^2 + |grad v - s b|^2), w the faces' splotch alpha, a and b the targets above. The
+  least squares lowers that energy (unweighted: 17x in 20 steps on a bumpy sphere) by spreading the misfit of
+  the tree's cuts over the patch, which leaves more of the visible triangles off the field than the
+  tree integration does (share-weighted triangles more than 20 deg or 30 % off: 7 % without, 9 to 11 %
+  with 5 to 40 steps), so it is off by default. Each patch is shifted by its own random tile offset.
 - A splotch mask per patch: 1 inside, falling smoothly to 0 at a radius (geodesic, along edges) that
   wobbles with the angle around the seed, so borders are irregular, not circles.
 - The patches are layered in a random order, as the paper pastes them, each over those below with its mask
@@ -260,6 +265,7 @@ def _refine(
     pairs: dict[str, np.ndarray],
     fp_face: np.ndarray,
     fp_corner: np.ndarray,
+    weight: np.ndarray,
     scale: float,
     stroke_angle: float,
     iterations: int,
@@ -287,7 +293,8 @@ def _refine(
     g_u = scale * (ca * tdir - sa * perp)
     g_v = scale * (sa * tdir + ca * perp)
     gf = grad[fp_face]
-    w = area[fp_face][:, None]
+    fw = area[fp_face] * weight
+    w = fw[:, None]
     rhs_local = w[:, :, None] * np.stack(
         [(gf * g_u[:, None, :]).sum(axis=2), (gf * g_v[:, None, :]).sum(axis=2)], axis=2
     )  # (M, 3, 2)
@@ -300,7 +307,7 @@ def _refine(
         return np.column_stack([np.bincount(flat, rows[:, 0], n), np.bincount(flat, rows[:, 1], n)])
 
     b = gather(rhs_local)
-    k_fp = stiff[fp_face]
+    k_fp = stiff[fp_face] * weight[:, None, None]
     kk = [[k_fp[:, i, j][:, None] for j in range(3)] for i in range(3)]
     diag = np.bincount(flat, np.diagonal(k_fp, axis1=1, axis2=2).ravel(), n)
     # A weak pull towards the tree integration fixes each patch's free translation.
@@ -354,7 +361,7 @@ def lapped_patches(
     polygons: np.ndarray | None = None,
     blend: float = 0.3,
     wobble: float = 0.1,
-    iterations: int = 40,
+    iterations: int = 0,
     seed: int = 0,
 ) -> LappedPatches:
     """Lapped patches over geo laid along field (see the module's docstring).
@@ -368,8 +375,9 @@ def lapped_patches(
     polygons: (F,) polygon id of each triangle, so a polygon's triangles keep the same slots; default each
     triangle its own.
     blend: the width of the splotch's soft border as a fraction of its radius; wobble: how far the radius
-    wanders with the angle around the seed, a fraction of it. iterations: CG steps refining each patch's
-    coordinates. seed: the random layering order, seed grid offset, tile offsets and splotch shapes.
+    wanders with the angle around the seed, a fraction of it. iterations: least-squares CG steps refining
+    each patch's coordinates (0: the tree integration as it is). seed: the random layering order, seed
+    grid offset, tile offsets and splotch shapes.
     """
     n_v, n_f = len(geo.positions), len(geo.triangles)
     if len(field.direction) != n_v:
@@ -422,7 +430,11 @@ def lapped_patches(
     seeds_all = np.concatenate([p["seed"] for p in parts]).astype(np.int64)
 
     fp_face, fp_patch, fp_corner = _face_pairs(geo.triangles, pairs["patch"], pairs["vertex"], n_v)
-    uv = _refine(geo, pairs, fp_face, fp_corner, scale, stroke_angle, iterations)
+    # The misfit counts where the patch shows: faces weighted by their corners' splotch alpha (without
+    # the wobble), so the path tree's cuts near the patch border do not pull the interior out of line.
+    a0 = _smoothstep((radius - pairs["dist"]) / (blend * radius))
+    face_w = a0[fp_corner].mean(axis=1) + 1e-3
+    uv = _refine(geo, pairs, fp_face, fp_corner, face_w, scale, stroke_angle, iterations)
 
     patch = pairs["patch"]
     seed_pair = np.flatnonzero(pairs["dist"] == 0)
@@ -446,7 +458,8 @@ def lapped_patches(
     vs = pairs["vertex"][order]
     starts = np.concatenate([[True], vs[1:] != vs[:-1]])
     seg = np.cumsum(starts) - 1
-    before = (cs - lt) - (cs - lt)[np.flatnonzero(starts)][seg]
+    # The running sum spans all vertices, so its rounding (about 1e-16 of its size) is clipped off.
+    before = np.minimum((cs - lt) - (cs - lt)[np.flatnonzero(starts)][seg], 0.0)
     share = np.empty_like(alpha)
     share[order] = alpha[order] * np.exp(before)
 

@@ -53,8 +53,11 @@ def _check_gradients(geo, field, lp, axis):
     return np.concatenate(angles), np.concatenate(scales)
 
 
-def test_torus_u_follows_the_field_at_the_requested_scale(torus):
+@pytest.mark.parametrize("iterations", [0, 20])
+def test_torus_u_follows_the_field_at_the_requested_scale(torus, iterations):
     geo, field, lp = torus
+    if iterations:
+        lp = lapped_patches(geo, field, SCALE, spacing=0.3, iterations=iterations)
     assert lp.face_patch.shape == (len(geo.triangles), 3)
     assert (lp.face_patch[:, 0] >= 0).all()  # every triangle is covered
     angle, scale = _check_gradients(geo, field, lp, 0)
