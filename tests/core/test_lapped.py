@@ -79,6 +79,28 @@ def test_stroke_angle_turns_the_coordinates(torus):
     assert np.median(scale_v) == pytest.approx(1, abs=0.2)
 
 
+def test_cross_field_patches_follow_one_of_its_two_directions_throughout():
+    p, t, tube = meshes.torus()
+    geo = MeshGeometry.of(p, t)
+    field = direction_field(geo, symmetry=4)
+    lp = lapped_patches(geo, field, SCALE, spacing=0.3, slots=1)
+    angle, scale = _check_gradients(geo, field, lp, 0)
+    # To the nearer of the cross's two directions (the field's representative or its perpendicular).
+    assert np.median(np.minimum(angle, 90 - angle)) <= 10
+    assert np.median(scale) == pytest.approx(1, abs=0.2)
+    # Within a patch, u keeps to one of them (around the tube or along the ring), never switching where
+    # the field's representative turns by a quarter.
+    grad = _gradients(geo, lp.corner_uv[:, :, 0, 0].astype(float))
+    tube_f = tube[t].sum(axis=1)
+    along_tube = np.abs((grad * tube_f).sum(axis=1)) / np.linalg.norm(tube_f, axis=1) > np.linalg.norm(
+        grad, axis=1
+    ) * np.sqrt(0.5)
+    patch = lp.face_patch[:, 0]
+    n_tube = np.bincount(patch, along_tube)
+    n_all = np.bincount(patch)
+    assert (np.maximum(n_tube, n_all - n_tube).sum() / n_all.sum()) >= 0.98
+
+
 def test_weights_are_shares_that_sum_to_one_and_blend_at_borders(torus):
     geo, _, lp = torus
     w = lp.corner_weight
