@@ -159,9 +159,10 @@ def direction_field(
 
     op = _ConnectionLaplacian(geo, edge_transport(geo, symmetry), mass)
     # A small ridge makes the system definite where no vertex has a target and the transport has no
-    # holonomy (a flat plane without a guide); loose vertices (no edges) get diag 1 and z = 0.
-    op.diag = op.diag + 1e-9 * max(float(op.diag.mean()), 1e-300)
-    op.diag[op.diag <= 0] = 1.0
+    # holonomy (a flat plane without a guide); rows with nothing on the diagonal (loose vertices, meshes
+    # of zero-area faces only) get 1 there, and z = 0.
+    mean = float(op.diag.mean())
+    op.diag = np.where(op.diag > 1e-12 * mean, op.diag + 1e-9 * mean, 1.0)
     x0 = b / op.diag
     z, iters = _pcg(op, b, x0, tol, max_iter)
     mag = np.abs(z)

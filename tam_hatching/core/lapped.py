@@ -221,6 +221,8 @@ def _grid_seeds(
     candidate), ties (no seeds yet) going to the one nearest the cell's centre.
     """
     p = positions[candidates]
+    # At most 2^20 cells a side, so cell keys fit in int64 whatever the mesh's size against the spacing.
+    cell = max(cell, float((p.max(axis=0) - p.min(axis=0)).max()) / 2**20)
     origin = p.min(axis=0) - rng.random(3) * cell
     g = (p - origin) / cell
     cells = np.floor(g).astype(np.int64)

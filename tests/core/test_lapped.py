@@ -159,6 +159,25 @@ def test_untidy_mesh_is_covered_with_finite_output():
 
 
 @pytest.mark.parametrize(
+    ("positions", "triangles"),
+    [
+        ([[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0]], [[0, 1, 2], [1, 2, 3]]),  # collinear: no area at all
+        ([[0, 0, 0]] * 3, [[0, 1, 2]]),  # one point
+        ([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 0]]),  # one vertex repeated, two loose
+        ([[0, 0, 0], [1e-30, 0, 0], [0, 1e-30, 0]], [[0, 1, 2]]),  # below the area threshold
+        ([[0, 0, 0], [1e30, 0, 0], [0, 1e30, 0]], [[0, 1, 2]]),  # 1e30 spacings across
+    ],
+)
+def test_meshes_of_degenerate_faces_only_give_finite_covered_output(positions, triangles):
+    geo = MeshGeometry.of(np.array(positions, float), np.array(triangles))
+    field = direction_field(geo)
+    lp = lapped_patches(geo, field, SCALE)
+    assert np.isfinite(field.direction).all()
+    assert np.isfinite(lp.corner_uv).all() and (lp.face_patch[:, 0] >= 0).all()
+    assert np.allclose(lp.corner_weight.sum(axis=2), 1)
+
+
+@pytest.mark.parametrize(
     ("kwargs", "match"),
     [
         ({"tiles_per_unit": 0.0}, "tiles_per_unit"),
