@@ -36,7 +36,7 @@ import numpy as np
 from .. import compat
 from ..core import pack
 from ..core.generate import DEFAULT_STROKE_SCALE
-from ..render.pipeline import STROKE_SIZE_HEIGHT, stroke_size_factor
+from ..render.view import STROKE_SIZE_HEIGHT, stroke_size_factor
 from . import view_curve
 
 GROUP_KEY = "tam_hatching_eevee"  # on the group: format version; marks the add-on's hatching groups

@@ -22,7 +22,8 @@ import numpy as np
 from .. import compat
 from ..core import pack, pack_cache
 from ..core.tam import Tam
-from ..render.pipeline import scene_default_tam, tile_vary
+from ..render.default_tams import scene_default_tam
+from ..render.items import tile_vary
 from . import assets, eevee_group, tam_images, view_curve
 
 ORIG_KEY = "tam_hatching_replaced"  # on the group node: JSON [from node, from socket identifier]

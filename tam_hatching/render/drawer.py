@@ -1,0 +1,361 @@
+"""The Drawer: draws items (shadow atlas, depth prepass, hatch pass, lines) with GPU resources cached on
+data, and the render targets kept between frames.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from . import gpu_textures, mesh_batches, scene_shading, shaders, surfaces
+from .display import cached_standard_curve, display_to_linear, modulation_texture
+from .items import DrawItem, albedo_coords, world_bounds
+from .lights import ShadowAtlas, ShadowView
+from .view import View, stroke_size_factor
+
+
+class Drawer:
+    """Draws items with GPU resources cached on data: batches per mesh key, textures per TAM content.
+
+    ``between_frames`` (render_image's drawer, kept for the next frame): batches are keyed by the mesh
+    arrays' content, so a mesh that did not change from one frame to the next is not uploaded again, and
+    the shadow map is drawn into a target kept for the next frame.
+    """
+
+    def __init__(self, between_frames: bool = False) -> None:
+        self.batches: dict[Any, tuple[Any, Any]] = {}  # key -> (arrays, batch)
+        self.keep_targets = between_frames
+        self.shadow_drawn: tuple[Any, Any] | None = None  # (shadow_key, colour target) of the kept atlas
+
+    def batch_key(self, item: DrawItem) -> Any:
+        return item.arrays.digest() if self.keep_targets else item.key
+
+    def batch(self, item: DrawItem) -> Any:
+        key = self.batch_key(item)
+        hit = self.batches.get(key)
+        if hit is not None and (self.keep_targets or hit[0] is item.arrays):
+            return hit[1]
+        b = mesh_batches.make_batch(item.arrays)
+        self.batches[key] = (item.arrays, b)
+        return b
+
+    def prune(self, keys: set) -> None:
+        for k in list(self.batches):
+            if k not in keys:
+                del self.batches[k]
+
+    @staticmethod
+    def shadow_key(items: list[DrawItem], atlas: ShadowAtlas) -> tuple | None:
+        """Everything the shadow atlas's texels depend on: the tiles (light views, projections, sizes,
+        places) and per caster its mesh content, world matrix and its slots' shadow settings, in drawing
+        order.  None when a caster's shadow reads an alpha image (its pixels are not in the key).
+        """
+        casters = []
+        for it in items:
+            slots = []
+            for sf in it.slot_surfaces:
+                if sf.shadow and sf.shadow_alpha.src is not None:
+                    return None
+                slots.append((sf.shadow, sf.cull_shadow, surfaces.SlotSurface.alpha_map(sf.shadow_alpha)))
+            ranges = tuple(map(tuple, it.arrays.slot_ranges().tolist()))
+            casters.append((it.arrays.digest(), np.asarray(it.matrix).tobytes(), tuple(slots), ranges))
+        views = tuple(
+            (np.asarray(v.view).tobytes(), np.asarray(v.proj).tobytes(), v.size) for v in atlas.views
+        )
+        return (atlas.width, atlas.height, views, tuple(atlas.pixel_rects), tuple(casters))
+
+    def draw_shadow_map(self, items: list[DrawItem], atlas: ShadowAtlas) -> tuple[Any, Any]:
+        """Draw every view's tile; returns (linear depth texture, its depth buffer).  The drawer that
+        keeps targets between frames draws only when ``shadow_key`` changed (a still light and still
+        casters: a camera move, a change of material colour, a frame of other objects' animation).
+        """
+        import gpu
+
+        color, depth = shadow_targets(atlas.width, atlas.height, self.keep_targets)
+        key = self.shadow_key(items, atlas) if self.keep_targets else None
+        if key is not None and self.shadow_drawn is not None and self.shadow_drawn == (key, color):
+            return color, depth
+        self.shadow_drawn = None
+        white = gpu_textures.white_texture()
+        fb = gpu.types.GPUFrameBuffer(depth_slot=depth, color_slots=color)
+        viewport = gpu.state.viewport_get()
+        with fb.bind():
+            fb.clear(color=(1.0, 1.0, 1.0, 1.0), depth=1.0)
+            gpu.state.depth_test_set("LESS_EQUAL")
+            gpu.state.depth_mask_set(True)
+            for view, rect in zip(atlas.views, atlas.pixel_rects, strict=True):
+                gpu.state.viewport_set(*rect)
+                for it in items:
+                    self._draw_slots(it, None, white, shadow=view)
+            gpu.state.face_culling_set("NONE")
+            gpu.state.front_facing_set(False)
+            gpu.state.depth_test_set("NONE")
+            gpu.state.depth_mask_set(False)
+        gpu.state.viewport_set(*viewport)
+        if key is not None:
+            self.shadow_drawn = (key, color)
+        return color, depth
+
+    def _draw_slots(
+        self,
+        it: DrawItem,
+        sh: Any,
+        white: Any,
+        shadow: ShadowView | None = None,
+        alpha_images: bool = False,
+        opaque: bool = False,
+        depth_only: bool = False,
+    ) -> None:
+        """Draw an item's material slots with their culling and alpha: the camera's with the bound hatch
+        shader ``sh`` (``alpha_images``: its variant that reads alpha images; ``depth_only``: ``sh`` is the
+        depth prepass's), or with ``shadow`` (a light's view) the shadow pass's, with the depth shader
+        variant each slot's alpha needs.
+        """
+        import gpu
+
+        batch = self.batch(it)
+        if batch is None:
+            return
+        gpu.state.front_facing_set(it.matrix.to_3x3().determinant() < 0.0)
+        for sf, first, count in it.draw_ranges():
+            if not (sf.shadow if shadow is not None else sf.draw):
+                continue
+            alpha = sf.alpha if shadow is None else sf.shadow_alpha
+            if shadow is not None:
+                opaque = alpha.cuts_nothing
+                sh = shaders.get_depth_shader(alpha_image=alpha.src is not None, opaque=opaque)
+                sh.bind()
+                sh.uniform_float("shadow_proj", shadow.proj_params)
+                sh.uniform_float("light_model_view", shadow.view @ it.matrix)
+            gpu.state.face_culling_set("BACK" if (sf.cull if shadow is None else sf.cull_shadow) else "NONE")
+            if not opaque:
+                sh.uniform_float("alpha_map", surfaces.SlotSurface.alpha_map(alpha))
+            if alpha.src is not None or (shadow is None and alpha_images and not opaque):
+                sh.uniform_sampler("alpha_image", _image_texture(alpha.src.image) if alpha.src else white)
+            if shadow is None and not depth_only:
+                sh.uniform_float("holdout", 1.0 if sf.holdout else 0.0)
+            batch.draw_range(sh, elem_start=first, elem_count=count)
+
+    def draw_items(self, items: list[DrawItem], ubo: Any, shadow_tex: Any, curve: Any = None) -> None:
+        """Draw into the bound framebuffer (depth test on).  ``curve``: the scene's display curve
+        (core.display_curve.DisplayCurve; None: the 'Standard' view).
+
+        A depth prepass of the surfaces that cut nothing comes first: the hatch pass then shades only the
+        fragments that end up in front, where it shaded every surface drawn before the one in front of it
+        (a third of the demo's hatch pass).  The pixels are the same: with LESS_EQUAL each pixel keeps the
+        last-drawn of its nearest fragments either way, and the prepass's depths are the hatch pass's own
+        (lib_position.glsl).
+        """
+        import gpu
+
+        white = gpu_textures.white_texture()
+        curve_tex = gpu_textures.display_curve_texture(curve or cached_standard_curve())
+        draws = [(it, *self._object_data(it, white)) for it in items if it.drawn]
+        gpu.state.depth_test_set("LESS_EQUAL")
+        gpu.state.depth_mask_set(True)
+        prepass = shaders.get_prepass_shader()
+        gpu.state.color_mask_set(False, False, False, False)
+        try:
+            prepass.bind()
+            prepass.uniform_block("scene", ubo)
+            for it, obj_ubo, _tex, _mod, _alpha_images, opaque in draws:
+                if opaque:
+                    prepass.uniform_block("obj", obj_ubo)
+                    self._draw_slots(it, prepass, white, opaque=True, depth_only=True)
+        finally:
+            gpu.state.color_mask_set(True, True, True, True)
+        for it, obj_ubo, tex, mod, alpha_images, opaque in draws:
+            sh = shaders.get_hatch_shader(
+                it.scheme,
+                len(tex.sizes),
+                alpha_image=alpha_images,
+                modulation=it.modulation_strength > 0.0,
+                opaque=opaque,
+            )
+            sh.bind()
+            sh.uniform_block("scene", ubo)
+            tex.bind(sh)
+            sh.uniform_sampler("shadow_map", shadow_tex if shadow_tex is not None else white)
+            sh.uniform_sampler("display_curve", curve_tex)
+            sh.uniform_sampler("modulation_image", mod)
+            sh.uniform_block("obj", obj_ubo)
+            self._draw_slots(it, sh, white, alpha_images=alpha_images, opaque=opaque)
+        gpu.state.face_culling_set("NONE")
+        gpu.state.front_facing_set(False)
+        gpu.state.depth_test_set("NONE")
+        gpu.state.depth_mask_set(False)
+
+    def _object_data(self, it: DrawItem, white: Any) -> tuple[Any, Any, Any, bool, bool]:
+        """(ObjectData uniform buffer, TAM textures, modulation or albedo texture, whether a drawn slot
+        reads an alpha image, whether the drawn slots cut nothing) of an item.
+        """
+        import gpu
+
+        tex = gpu_textures.get_textures(it.tam, it.scheme, it.layout, it.threshold_seed)
+        alpha_images = any(sf.alpha.src is not None for sf in it.slot_surfaces if sf.draw)
+        # Without a discard in the shader llvmpipe tests and writes depth before shading (about 5 % of
+        # the demo's frame, measured with the caches cleared).
+        opaque = all(sf.alpha.cuts_nothing for sf in it.slot_surfaces if sf.draw)
+        shading = it.shading
+        texture = shading.texture if shading is not None else scene_shading.NO_TEXTURE
+        albedo_kind = "checker" if texture.checker != 0.0 else ""
+        mod = white
+        modulation = None
+        if it.modulation_strength > 0.0:
+            modulation = modulation_texture(it.modulation_image)
+            mod = modulation.texture if modulation is not None else white
+        elif texture.image is not None:
+            albedo = _image_texture(texture.image)  # unloadable: its slots keep their tint
+            if albedo is not None:
+                mod, albedo_kind = albedo, "image"
+        coords = albedo_coords(texture.coords, it.arrays) if albedo_kind else None
+        options = (
+            1.0 if it.per_pixel else 0.0,
+            0.0 if it.arrays.has_uv else 1.0,
+            it.lod_bias + math.log2(self.scale),
+            1.0 if tex.is_color else 0.0,
+        )
+        data = shaders.pack_object_data(
+            it.matrix,
+            it.uv_xform,
+            it.tone_params,
+            options,
+            (
+                (it.modulation_strength, *modulation.size, modulation.last_level)
+                if modulation is not None
+                else (0.0, 1.0, 1.0, 0.0)
+            ),
+            tex.sizes,
+            tex.six_tones,
+            slot_albedo=shading.slot_albedo if shading is not None else None,
+            slot_add=shading.slot_add if shading is not None else None,
+            slot_emission=shading.slot_emission if shading is not None else None,
+            albedo=albedo_kind,
+            albedo_coords=coords,
+            checker_scale=texture.checker if albedo_kind else 0.0,
+            tile_vary=it.tile_vary,
+            edge_tones=tex.edge_tones,
+        )
+        obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
+        return obj_ubo, tex, mod, alpha_images, opaque
+
+    # Pixels drawn per output pixel of stroke or line width: supersampling (at N x N the resolution a
+    # pixel covers 1/N the texels, and one level coarser per doubling keeps strokes their size in the
+    # output) times the stroke size factor.  Its log2 is added to every object's level bias.
+    scale = 1.0
+
+    def size_for(self, settings: Any, height: float, supersample: int = 1) -> None:
+        """Strokes and lines for an image ``height`` output pixels tall, drawn at ``supersample`` x."""
+        self.scale = supersample * stroke_size_factor(settings, height)
+
+    def draw_lines(
+        self,
+        items: list[DrawItem],
+        view: View,
+        settings: Any,
+        width: int,
+        height: int,
+        linear_output: bool = False,
+        curve: Any = None,
+    ) -> int:
+        """Silhouette, boundary and crease lines over the drawn surfaces (depth tested); returns the count.
+
+        Segments are pulled 0.2 % of the way toward the eye so they win the depth test against the
+        surface they lie on, and lose it against surfaces in front.
+        """
+        import gpu
+        from gpu_extras.batch import batch_for_shader
+
+        if not settings.use_lines or not (settings.use_silhouettes or settings.use_creases):
+            return 0
+        eye = np.asarray(view.position, dtype=np.float64)
+        view_dir = np.asarray(view.direction, dtype=np.float64)
+        chunks = []
+        for it in items:
+            if it.arrays.edges is None or not it.drawn:
+                continue
+            seg = it.arrays.edges.select(
+                np.asarray(it.matrix),
+                eye,
+                view_dir,
+                view.perspective,
+                settings.use_silhouettes,
+                settings.use_creases,
+                settings.crease_angle,
+            )
+            if len(seg):
+                chunks.append(seg)
+        if not chunks:
+            return 0
+        seg = np.concatenate(chunks).reshape(-1, 3)
+        if view.perspective:
+            seg += (eye[None, :] - seg) * 0.002
+        else:
+            bounds = world_bounds(items)
+            size = float(np.linalg.norm(bounds[1] - bounds[0])) if bounds else 1.0
+            seg -= view_dir[None, :] * 0.002 * size
+        color = np.array([*settings.line_color, 1.0], dtype=np.float32)
+        if linear_output:
+            color = display_to_linear(color[None], curve=curve)[0]
+        shader = gpu.shader.from_builtin("POLYLINE_UNIFORM_COLOR")
+        batch = batch_for_shader(shader, "LINES", {"pos": seg.astype(np.float32)})
+        gpu.state.depth_test_set("LESS_EQUAL")
+        gpu.state.depth_mask_set(False)
+        gpu.state.blend_set("ALPHA")
+        with gpu.matrix.push_pop(), gpu.matrix.push_pop_projection():
+            gpu.matrix.load_matrix(view.view)
+            gpu.matrix.load_projection_matrix(view.proj)
+            shader.uniform_float("viewportSize", (float(width), float(height)))
+            shader.uniform_float("lineWidth", float(settings.line_width) * self.scale)
+            shader.uniform_float("color", tuple(float(c) for c in color))
+            batch.draw(shader)
+        gpu.state.blend_set("NONE")
+        gpu.state.depth_test_set("NONE")
+        return len(seg) // 2
+
+
+def _image_texture(image: Any) -> Any | None:
+    """The GPU texture of a bpy Image; None when it cannot be loaded (drawn as if it were absent)."""
+    import gpu
+
+    try:
+        return gpu.texture.from_image(image)
+    except Exception:  # missing file, unsupported format
+        return None
+
+
+_KEPT: dict[str, Any] = {}
+
+
+def kept_offscreen(purpose: str, width: int, height: int, fmt: str) -> Any:
+    """The GPUOffScreen kept for ``purpose``, replaced when the size or format changes."""
+    import gpu
+
+    off = _KEPT.get(purpose)
+    if off is not None and (off.width, off.height, off.texture_color.format) == (width, height, fmt):
+        return off
+    if off is not None:
+        off.free()
+    off = _KEPT[purpose] = gpu.types.GPUOffScreen(width, height, format=fmt)
+    return off
+
+
+def shadow_targets(width: int, height: int, keep: bool) -> tuple[Any, Any]:
+    """(R32F linear depth texture, depth buffer) of a shadow atlas; the pair is kept when ``keep``.
+
+    Only textures are kept: a framebuffer belongs to one GPU context, so each frame makes its own.
+    """
+    import gpu
+
+    hit = _KEPT.get("shadow")
+    if keep and hit is not None and (hit[0].width, hit[0].height) == (width, height):
+        return hit
+    pair = (
+        gpu.types.GPUTexture((width, height), format="R32F"),
+        gpu.types.GPUTexture((width, height), format="DEPTH_COMPONENT32F"),
+    )
+    if keep:
+        _KEPT["shadow"] = pair
+    return pair

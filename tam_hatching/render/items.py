@@ -1,0 +1,282 @@
+"""What a frame draws: a DrawItem per surface instance of the evaluated depsgraph, with its mesh arrays
+(cached under mesh keys), its TAM and scheme, its settings and its materials' albedo.
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from functools import cache as cache_call
+from typing import Any
+
+import numpy as np
+from mathutils import Matrix
+
+from ..core import pack
+from ..core.tam import Tam
+from . import mesh_batches, scene_shading, shaders, surfaces
+from .default_tams import resolve_tam, scene_default_tam
+
+
+@dataclass
+class DrawItem:
+    key: Any  # mesh arrays / batch cache key
+    arrays: mesh_batches.MeshArrays
+    matrix: Matrix
+    scheme: str
+    tam: Tam
+    layout: str
+    threshold_seed: int
+    uv_xform: tuple[float, float, float, float]
+    tone_params: tuple[float, float, float, float]
+    per_pixel: bool
+    lod_bias: float
+    modulation_image: Any
+    modulation_strength: float
+    tile_vary: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    shading: Any = None  # ObjectShading (scene tone model); None: Blender's grey 0.8
+    slot_surfaces: tuple[surfaces.SlotSurface, ...] = (surfaces.OPAQUE,)  # per material slot
+
+    def draw_ranges(self) -> list[tuple[surfaces.SlotSurface, int, int]]:
+        """(surface, first index, index count) of each material slot's triangles."""
+        out = []
+        for slot, first, count in self.arrays.slot_ranges():
+            if count > 0:
+                surface = self.slot_surfaces[min(int(slot), len(self.slot_surfaces) - 1)]
+                out.append((surface, 3 * int(first), 3 * int(count)))
+        return out
+
+    @property
+    def drawn(self) -> bool:
+        return any(sf.draw for sf in self.slot_surfaces)
+
+
+def _settings(obj: Any) -> Any:
+    s = getattr(obj, "tam_hatching", None)
+    if s is None:
+        raise RuntimeError("TAM Hatching settings are not registered (enable the add-on)")
+    return s
+
+
+def _scheme_for(tam: Tam, scheme: str, layout: str) -> tuple[str, str]:
+    """Fall back where a TAM cannot feed a scheme (six-tone needs 6 tones, the paper layout 2^k - 1)."""
+    if scheme == "BLEND6" and len(tam.tones) < 6:
+        return "VOLUME", "full"
+    if scheme == "VOLUME" and layout == "paper" and pack.paper_layout_error(len(tam.tones), len(tam.sizes)):
+        return "VOLUME", "full"
+    return scheme, layout
+
+
+def tile_vary(name: str, on: bool, seed: int) -> tuple[float, float, float, float]:
+    """The shader's repetition breaking for an object (ObjectData.tile_vary): off, or on with a tile
+    offset and a patch seed drawn from its name and seed (crc32: the same in every process).
+    """
+    if not on:
+        return (0.0, 0.0, 0.0, 0.0)
+    rng = np.random.default_rng([zlib.crc32(name.encode("utf-8")), int(seed)])
+    u, v, w = rng.random(3)
+    return (1.0, float(u), float(v), float(w) * 256.0)
+
+
+@dataclass
+class ObjectShading:
+    """An object's albedo for the scene tone model: per material slot, and the one texture looked up."""
+
+    slot_albedo: np.ndarray  # (k, 4): rgb, w = times the texture
+    slot_add: np.ndarray  # (k, 3)
+    slot_emission: np.ndarray | None = None  # (k, 3) scene-linear, None: none
+    texture: scene_shading.Texture = scene_shading.NO_TEXTURE
+    notes: list[str] | None = None
+
+
+def object_shading(obj: Any, s: Any) -> ObjectShading:
+    """Albedo of an evaluated object from its materials ("Tone from Material"), or the 0.8 grey."""
+    grey = ObjectShading(np.array([[*scene_shading.DEFAULT_ALBEDO, 0.0]]), np.zeros((1, 3)))
+    if not getattr(s, "use_material_tone", True):
+        return grey
+    mats = [slot.material for slot in getattr(obj, "material_slots", ())][: shaders.MAX_SLOTS]
+    if not mats:
+        return grey
+    albedo = np.zeros((len(mats), 4))
+    add = np.zeros((len(mats), 3))
+    emission = np.zeros((len(mats), 3))
+    out = ObjectShading(albedo, add, slot_emission=emission, notes=[])
+    # The modulation image takes the one sampler: an image then gives its slots their tint alone.
+    override = s.modulation_image is not None
+    for i, mat in enumerate(mats):
+        a = scene_shading.material_albedo(mat)
+        if a.note:
+            out.notes.append(a.note)
+        albedo[i, :3], add[i], emission[i] = a.color, a.add, a.emission
+        if not a.texture or (override and a.texture.image is not None):
+            continue
+        if not out.texture:
+            out.texture = a.texture
+        if a.texture == out.texture:
+            albedo[i, 3] = 1.0
+        else:
+            # One texture per object: the others' slots take their tint alone.
+            out.notes.append(f"object '{obj.name}': only one base-colour texture is looked up per object")
+    return out
+
+
+def muv_map(s: Any, shading: ObjectShading | None) -> str:
+    """The UV map of the ``muv`` attribute: the modulation image's, else the base-colour texture's."""
+    if s.modulation_image is not None or shading is None or not shading.texture:
+        return s.modulation_uv_map
+    return shading.texture.coords.uv_map
+
+
+def albedo_coords(
+    coords: scene_shading.Coords, arrays: mesh_batches.MeshArrays
+) -> tuple[bool, np.ndarray, np.ndarray]:
+    """(from the position, lo, inv): the shader looks textures up at ``(source - lo) * inv``, the source
+    being the object position or (UV, 0).  Generated coordinates map the texture space, Blender's way: the
+    bounds, an axis of no extent taken as 2 wide about its middle (so a flat plane lies at 0.5).
+    """
+    k, t = np.asarray(coords.scale, np.float64), np.asarray(coords.offset, np.float64)
+    lo, size = np.zeros(3), np.ones(3)
+    if coords.source == "Generated":
+        b_lo, b_hi = arrays.bounds()
+        flat = (b_hi - b_lo) <= 1e-12
+        lo = np.where(flat, 0.5 * (b_lo + b_hi) - 1.0, b_lo)
+        size = np.where(flat, 2.0, b_hi - b_lo)
+    # co = (p - lo) / size * k + t = (p - (lo - t * size / k)) * (k / size)
+    return coords.source != "UV", lo - t * size / k, k / size
+
+
+def make_item(
+    obj: Any,
+    matrix: Any,
+    arrays: mesh_batches.MeshArrays,
+    key: Any,
+    scene: Any,
+    shading: ObjectShading | None = None,
+    slots: tuple[surfaces.SlotSurface, ...] = (surfaces.OPAQUE,),
+    default_tam: Callable[[], Tam] | None = None,
+) -> DrawItem:
+    s = _settings(obj)
+    tam = resolve_tam(obj, scene, default_tam)
+    scheme, layout = _scheme_for(tam, s.scheme, s.volume_layout)
+    c, n = math.cos(s.stroke_rotation), math.sin(s.stroke_rotation)
+    k = s.stroke_scale
+    return DrawItem(
+        key=key,
+        arrays=arrays,
+        matrix=Matrix(matrix),
+        scheme=scheme,
+        tam=tam,
+        layout=layout,
+        threshold_seed=int(s.threshold_seed),
+        uv_xform=(k * c, -k * n, k * n, k * c),
+        tone_params=(s.tone_gamma, s.tone_contrast, s.tone_offset, s.ambient),
+        per_pixel=s.lighting == "PIXEL",
+        lod_bias=s.lod_bias,
+        modulation_image=s.modulation_image,
+        modulation_strength=s.modulation_strength if s.modulation_image is not None else 0.0,
+        tile_vary=tile_vary(getattr(obj, "original", obj).name, s.tile_variation, s.tile_seed),
+        shading=shading if shading is not None else object_shading(obj, s),
+        slot_surfaces=slots,
+    )
+
+
+def mesh_key(obj: Any, settings: Any) -> tuple:
+    data = obj.data
+    ptr = data.as_pointer() if data is not None else obj.as_pointer()
+    return (obj.type, ptr, settings.uv_map, settings.modulation_uv_map)
+
+
+def geometry_mesh_key(obj: Any, settings: Any, hashed: dict[int, str | None] | None = None) -> tuple:
+    """A mesh key valid from one frame to the next: the evaluated mesh's content
+    (``mesh_batches.geometry_key``), for ``render_frame``'s arrays kept between frames.  Each render
+    evaluates a new depsgraph, so data pointers change every frame (and a freed mesh's address can come
+    back for another one): objects whose mesh cannot be hashed (curves, text) keep the pointer key, which
+    ``render_frame`` drops after each frame.  ``hashed``: the frame's hashes by data pointer (instances of
+    one mesh hash it once).
+    """
+    data = obj.data if obj.type == "MESH" else None
+    geometry = None
+    if data is not None:
+        ptr = data.as_pointer()
+        if hashed is None or ptr not in hashed:
+            geometry = mesh_batches.geometry_key(data)
+            if hashed is not None:
+                hashed[ptr] = geometry
+        else:
+            geometry = hashed[ptr]
+    if geometry is None:
+        return mesh_key(obj, settings)
+    return ("geometry", geometry, len(obj.material_slots), settings.uv_map, settings.modulation_uv_map)
+
+
+def collect_items(
+    depsgraph: Any, cache: dict | None = None, key_fn: Any = None, visible: Any = None
+) -> list[DrawItem]:
+    """Every surface instance of the evaluated depsgraph (those only casting a shadow too: see
+    ``DrawItem.drawn``; objects with no surface at all, such as a fog box, are left out).
+
+    ``cache`` maps mesh keys (``key_fn(obj, settings)``, default ``mesh_key``: valid within one frame) to
+    arrays; the viewport passes a persistent cache with name-based keys and drops entries on updates.
+    ``visible(original_object)`` filters objects that are not instances (the viewport's eye toggles).
+    """
+    cache = {} if cache is None else cache
+    key_fn = key_fn or mesh_key
+    scene = depsgraph.scene_eval
+    with_edges = bool(scene.tam_hatching.use_lines)
+    materials = surfaces.SurfaceCache()
+    scene_default = cache_call(lambda: scene_default_tam(scene))  # looked up once a frame, when needed
+    items = []
+    for inst in depsgraph.object_instances:
+        obj = inst.object
+        if obj.type not in mesh_batches.MESHABLE or not inst.show_self:
+            continue
+        if visible is not None and not inst.is_instance and not visible(obj.original):
+            continue
+        slots = materials.object_slots(obj)
+        if not any(sf.draw or sf.shadow for sf in slots):
+            continue
+        s = _settings(obj)
+        shading = object_shading(obj, s)
+        muv = muv_map(s, shading)
+        tuv = surfaces.texture_uv_map(slots)
+        key = (*key_fn(obj, s), muv, tuv)
+        arrays = cached_arrays(cache, key, obj, s, with_edges, muv, tuv)
+        if arrays is None or arrays.empty:
+            continue
+        items.append(make_item(obj, inst.matrix_world, arrays, key, scene, shading, slots, scene_default))
+    return items
+
+
+def cached_arrays(
+    cache: dict,
+    key: Any,
+    obj: Any,
+    s: Any,
+    with_edges: bool,
+    muv: str | None = None,
+    texture_uv_map: str = "",
+) -> Any:
+    """An object's mesh arrays from the cache, read again when missing or lacking the edges asked for.
+    ``muv``: the UV map of the muv attribute (default: the modulation UV map); ``texture_uv_map``: the
+    map the materials' alpha images read.
+    """
+    arrays = cache.get(key)
+    if arrays is None or (with_edges and arrays.edges is None and not arrays.empty):
+        muv = s.modulation_uv_map if muv is None else muv
+        arrays = mesh_batches.object_arrays(obj, s.uv_map, muv, with_edges, texture_uv_map)
+        cache[key] = arrays
+    return arrays
+
+
+def world_bounds(items: Iterable[DrawItem]) -> tuple[np.ndarray, np.ndarray] | None:
+    lo, hi = None, None
+    for it in items:
+        a, b = it.arrays.bounds()
+        corners = np.array([[x, y, z, 1.0] for x in (a[0], b[0]) for y in (a[1], b[1]) for z in (a[2], b[2])])
+        w = corners @ np.asarray(it.matrix).T
+        w = w[:, :3]
+        lo = w.min(axis=0) if lo is None else np.minimum(lo, w.min(axis=0))
+        hi = w.max(axis=0) if hi is None else np.maximum(hi, w.max(axis=0))
+    return None if lo is None else (lo, hi)
