@@ -242,6 +242,58 @@ def new_group(name: str) -> Any:
     return ng
 
 
+def tam_levels(
+    b: _Builder,
+    atlases: list[pack.AtlasLevel],
+    images: list[Any],
+    centres: list[float],
+    t: Any,
+    lod: Any,
+    dark: Any,
+) -> Any:
+    """The TAM's reflectance at tile coordinates ``t`` for darkness ``dark``: each level's two slices around
+    the tone blended, the levels blended as hat functions of ``lod`` around their centres (clamped at both
+    ends).
+    """
+    refl = None
+    for lv, (atlas, image) in enumerate(zip(atlases, images, strict=True)):
+        up = b.map_range(lod, centres[lv - 1], centres[lv]) if lv > 0 else None
+        down = b.map_range(lod, centres[lv + 1], centres[lv]) if lv + 1 < len(atlases) else None
+        w = up if down is None else down if up is None else b.math("MINIMUM", up, down)
+        if w is None:
+            w = 1.0  # a single level
+        n_slices = atlas.tiles - 1
+        pos_curve = _curve_node(
+            b, "ShaderNodeFloatCurve", f"Tone to Slice L{atlas.size}", *slice_position_curve(atlas.tones)
+        )
+        b.feed(pos_curve.inputs["Value"], dark)
+        pos = b.math("MULTIPLY", pos_curve.outputs[0], float(n_slices))
+        i0 = b.math("MINIMUM", b.math("FLOOR", pos), float(max(n_slices - 1, 0)))
+        f = b.math("SUBTRACT", pos, i0)
+        pitch = float(atlas.size + 2)
+        h, wpx = atlas.image.shape[:2]
+        tex = []
+        for i in (i0, b.math("ADD", i0, 1.0)):
+            col = b.math("MODULO", i, float(atlas.cols))
+            row = b.math("FLOOR", b.math("DIVIDE", b.math("ADD", i, 0.5), float(atlas.cols)))
+            offset = b.xyz(b.math("MULTIPLY_ADD", col, pitch, 1.0), b.math("MULTIPLY_ADD", row, pitch, 1.0))
+            px = b.vmath("MULTIPLY_ADD", t, (float(atlas.size), float(atlas.size), 0.0), offset)
+            uv = b.vmath("MULTIPLY", px, (1.0 / wpx, 1.0 / h, 0.0))
+            node = b.node(
+                "ShaderNodeTexImage",
+                f"Atlas L{atlas.size}",
+                image=image,
+                interpolation="Closest",
+                extension="EXTEND",
+            )
+            b.feed(node.inputs["Vector"], uv)
+            tex.append(node.outputs["Color"])
+        level = b.mix("RGBA", f, tex[0], tex[1])
+        term = b.vmath("SCALE", level, scale=w)
+        refl = term if refl is None else b.vmath("ADD", refl, term)
+    return refl
+
+
 def build(
     ng: Any,
     atlases: list[pack.AtlasLevel],
@@ -291,7 +343,6 @@ def build(
     st = b.vmath("SCALE", rot.outputs[0], scale=gin.outputs["Stroke Scale"])
     # The object's tile offset, as the engine's (pipeline.tile_vary); no UV islands or patches here.
     tile = b.node("ShaderNodeAttribute", "Tile Offset", attribute_type="OBJECT", attribute_name=TILE_PROP)
-    t = b.vmath("FRACTION", b.vmath("ADD", st, tile.outputs["Vector"]))
 
     foot = b.node("ShaderNodeValue", "Footprint")
     ortho = b.node("ShaderNodeValue", "Orthographic")
@@ -313,45 +364,39 @@ def build(
     lod = b.math("ADD", b.math("LOGARITHM", b.math("MAXIMUM", rho, 1e-12), 2.0), gin.outputs["Level Bias"])
     centres = [math.log2(size0 / a.size) for a in atlases]
 
-    # 3. The TAM, level by level.
-    refl = None
-    for lv, (atlas, image) in enumerate(zip(atlases, images, strict=True)):
-        up = b.map_range(lod, centres[lv - 1], centres[lv]) if lv > 0 else None
-        down = b.map_range(lod, centres[lv + 1], centres[lv]) if lv + 1 < len(atlases) else None
-        w = up if down is None else down if up is None else b.math("MINIMUM", up, down)
-        if w is None:
-            w = 1.0  # a single level
-        n_slices = atlas.tiles - 1
-        pos_curve = _curve_node(
-            b, "ShaderNodeFloatCurve", f"Tone to Slice L{atlas.size}", *slice_position_curve(atlas.tones)
-        )
-        b.feed(pos_curve.inputs["Value"], dark)
-        pos = b.math("MULTIPLY", pos_curve.outputs[0], float(n_slices))
-        i0 = b.math("MINIMUM", b.math("FLOOR", pos), float(max(n_slices - 1, 0)))
-        f = b.math("SUBTRACT", pos, i0)
-        pitch = float(atlas.size + 2)
-        h, wpx = atlas.image.shape[:2]
-        tex = []
-        for i in (i0, b.math("ADD", i0, 1.0)):
-            col = b.math("MODULO", i, float(atlas.cols))
-            row = b.math("FLOOR", b.math("DIVIDE", b.math("ADD", i, 0.5), float(atlas.cols)))
-            offset = b.xyz(b.math("MULTIPLY_ADD", col, pitch, 1.0), b.math("MULTIPLY_ADD", row, pitch, 1.0))
-            px = b.vmath("MULTIPLY_ADD", t, (float(atlas.size), float(atlas.size), 0.0), offset)
-            uv = b.vmath("MULTIPLY", px, (1.0 / wpx, 1.0 / h, 0.0))
-            node = b.node(
-                "ShaderNodeTexImage",
-                f"Atlas L{atlas.size}",
-                image=image,
-                interpolation="Closest",
-                extension="EXTEND",
-            )
-            b.feed(node.inputs["Vector"], uv)
-            tex.append(node.outputs["Color"])
-        level = b.mix("RGBA", f, tex[0], tex[1])
-        term = b.vmath("SCALE", level, scale=w)
-        refl = term if refl is None else b.vmath("ADD", refl, term)
+    # 3. Octaves (as hatch_frag.glsl's infinite zoom): beyond the levels' range the TAM is read at
+    # st x 2^k, the two octaves nearest the footprint blended by sharing the tone in log-reflectance; inside
+    # it k = 0 alone (the second octave's share is 0: paper).  Off with World stroke size (a driver).
+    on = b.node("ShaderNodeValue", "Octaves")
+    near = b.math("MULTIPLY", b.math("MAXIMUM", b.math("SUBTRACT", 0.0, lod), 0.0), on.outputs[0])
+    far = b.math("MULTIPLY", b.math("MAXIMUM", b.math("SUBTRACT", lod, centres[-1]), 0.0), on.outputs[0])
+    k0 = b.math("SUBTRACT", b.math("FLOOR", near), b.math("FLOOR", far))
+    w1 = b.math("ADD", b.math("FRACT", near), b.math("FRACT", far))
+    k1 = b.math("ADD", k0, b.math("SUBTRACT", b.math("SIGN", near), b.math("SIGN", far)))
+    base = b.vmath("ADD", st, tile.outputs["Vector"])
+    # Wrapped before scaling (float precision at fine octaves; the tile repeats, so k = 0 reads the same).
+    wrapped = b.vmath(
+        "SUBTRACT", base, b.vmath("SCALE", b.vmath("FLOOR", b.vmath("SCALE", base, scale=1 / 64)), scale=64.0)
+    )
+    one_minus = b.math("SUBTRACT", 1.0, dark)
 
-    # 4. Colour and output.
+    def octave(k: Any, share: Any) -> tuple[Any, Any, Any]:
+        """(tile coordinates, level of detail, darkness) of octave k taking ``share`` of the tone."""
+        s = b.math("POWER", 2.0, k)
+        offset = b.vmath(
+            "SCALE", b.vmath("FRACTION", b.vmath("SCALE", (0.7548777, 0.5698403, 0.0), scale=k)), scale=16.0
+        )
+        t = b.vmath("FRACTION", b.vmath("MULTIPLY_ADD", wrapped, b.xyz(s, s, s), offset))
+        return t, b.math("ADD", lod, k), b.math("SUBTRACT", 1.0, b.math("POWER", one_minus, share))
+
+    # 4. The TAM, level by level, for each octave.
+    refl = None
+    for k, share in ((k0, b.math("SUBTRACT", 1.0, w1)), (k1, w1)):
+        t, lod_k, dark_k = octave(k, share)
+        r = tam_levels(b, atlases, images, centres, t, lod_k, dark_k)
+        refl = r if refl is None else b.mix("RGBA", 1.0, refl, r, blend="MULTIPLY")
+
+    # 5. Colour and output.
     enc_x = np.linspace(0.0, 1.0, 257)
     encode = [
         _curve_node(b, "ShaderNodeRGBCurve", f"Display {n}", *_thin(enc_x, srgb_encode(enc_x)))
@@ -385,7 +430,11 @@ def build(
 
 def add_camera_drivers(ng: Any, scene: Any) -> None:
     """Footprint and Orthographic follow the scene's camera and resolution (animated lenses too)."""
-    targets = (("Footprint", FOOTPRINT_EXPR), ("Orthographic", "1.0 if ty == 1 else 0.0"))
+    targets = (
+        ("Footprint", FOOTPRINT_EXPR),
+        ("Orthographic", "1.0 if ty == 1 else 0.0"),
+        ("Octaves", "0.0 if sz == 2 else 1.0"),  # World stroke size (item 2): the levels alone
+    )
     for node_name, expr in targets:
         sock = ng.nodes[node_name].outputs[0]
         fc = sock.driver_add("default_value")
@@ -403,6 +452,8 @@ def add_camera_drivers(ng: Any, scene: Any) -> None:
     foot, is_ortho = footprint(scene)
     ng.nodes["Footprint"].outputs[0].default_value = foot
     ng.nodes["Orthographic"].outputs[0].default_value = 1.0 if is_ortho else 0.0
+    size = getattr(getattr(scene, "tam_hatching", None), "stroke_size", "RELATIVE")
+    ng.nodes["Octaves"].outputs[0].default_value = 0.0 if size == "WORLD" else 1.0
 
 
 def revive_drivers(ng: Any, scene: Any) -> None:

@@ -254,16 +254,14 @@ def test_eevee_constant_stroke_size(tmp_path, tmp_path_factory, blender_user_dir
         f"the distance-1 image enlarged 2x {w_enlarged:.2f} px"
     )
     # From 1 to 4 the camera-driven level of detail moves two levels coarser: strokes keep their size
-    # (widths 1.21 and 1.24 px, spacing 3.9 and 4.2 px).
-    assert max(w_near, w_far) / min(w_near, w_far) < 1.4
-    assert max(near, far) / min(near, far) < 1.5
-    # Controls for the measures. A level of detail one level off draws the strokes 2x as wide: the width
-    # measure reads 2.0x, past its bound (the spacing measure reads it as about 1.5x). Closer than 1 there
-    # is no finer level, so strokes grow 4x on screen: the width reads 4.1x, the spacing a bit over 2x
-    # (nearest-texel magnification adds pixel edges to the spectrum).
+    # (widths 1.21 and 1.24 px, spacing 3.9 and 4.2 px). Closer than 1 there is no finer level: the group
+    # reads the finest at a finer octave, and strokes keep their size there too (before the octaves they
+    # grew 4x on screen: the width read 4.1x, the spacing a bit over 2x).
+    assert max(w_closest, w_near, w_far) / min(w_closest, w_near, w_far) < 1.4
+    assert max(closest, near, far) / min(closest, near, far) < 1.5
+    # Control for the width measure: a level of detail one level off draws the strokes 2x as wide, which it
+    # reads as 2.0x, past its bound (the spacing measure reads it as about 1.5x).
     assert w_enlarged / w_near > 1.4 * 1.2
-    assert w_closest / w_near > 3.0
-    assert closest / near > 2.0
 
 
 COHERENCE = (
