@@ -87,8 +87,11 @@ def _clear_file() -> None:
         bpy.data.scenes.remove(sc)
 
 
-def build(frames: int = FRAMES, resolution: tuple[int, int] = (640, 480)) -> Any:
-    """Replace the current file's contents with the demo scene; return the scene."""
+def build(frames: int = FRAMES, resolution: tuple[int, int] = (640, 480), ground: bool = True) -> Any:
+    """Replace the current file's contents with the demo scene; return the scene.  ``ground``: a floor and a
+    backdrop, as most scenes have, each a plane tens of metres across with one UV square, the primitives'
+    own (what strokes sized on the surface drew as bars ten times wider than the models' strokes).
+    """
     _clear_file()
     scene = bpy.context.scene
     scene.name = "TAM Demo"
@@ -141,6 +144,14 @@ def build(frames: int = FRAMES, resolution: tuple[int, int] = (640, 480)) -> Any
         "rotation_euler",
         [(1, (math.radians(23.4), 0, 0)), (frames, (math.radians(23.4), 0, math.radians(90)))],
     )
+
+    if ground:
+        bpy.ops.mesh.primitive_plane_add(size=40.0, location=(0.0, 8.0, -1.05))
+        bpy.context.active_object.name = "Floor"
+        bpy.ops.mesh.primitive_plane_add(
+            size=40.0, location=(0.0, 9.0, 0.0), rotation=(math.radians(90), 0, 0)
+        )
+        bpy.context.active_object.name = "Backdrop"
 
     sun_data = bpy.data.lights.new("Key", "SUN")
     # Blender's units (Scene Lighting tone): strength 2.5 shows Blender's default grey 0.8 as a light

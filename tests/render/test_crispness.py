@@ -38,7 +38,7 @@ from tam_hatching.render import pipeline
 
 out = sys.argv[1]
 tam_hatching.register()
-scene = demo_scene.build(frames=48, resolution=(320, 240))
+scene = demo_scene.build(frames=48, resolution=(320, 240), ground=False)  # the models on white paper
 scene.render.image_settings.file_format = "PNG"
 scene.frame_set(scene.frame_start + 23)  # the demo's schemes still
 # The demo's geometry under the lighting these figures were first measured with (Simple N.L, sun 1, fill
@@ -171,7 +171,7 @@ from tam_hatching import demo_scene
 
 out = sys.argv[1]
 tam_hatching.register()
-scene = demo_scene.build(frames=48, resolution=(640, 480))
+scene = demo_scene.build(frames=48, resolution=(640, 480), ground=False)
 scene.render.image_settings.file_format = "PNG"
 scene.frame_set(scene.frame_start + 23)  # the demo's schemes still, under the fixed lighting above
 scene.tam_hatching.tone_from = "SIMPLE"
