@@ -183,7 +183,7 @@ vec3 hatch_octave(vec2 st, vec2 axis, int n, float lod, float rho, int pin)
  * or the coarsest (far): a blend of two levels greys the strokes one has and the other not, and the octave
  * blend takes its place there. */
 #define OCTAVE_MAX 24.0
-#define OCTAVE_WRAP 64.0 /* tiles (octave_st) */
+#define OCTAVE_WRAP 256.0 /* tiles (octave_st) */
 
 /* The blend weight of the second octave over an octave's step x in [0, 1): over the whole step (not its
  * middle half, as the levels blend in level_of), since the octaves share no strokes: a steeper ramp swaps
@@ -196,13 +196,15 @@ float octave_ramp(float x)
 
 /* Octave k's place in stroke space: st itself at k = 0 (the levels' own octave, as inside the range);
  * else st wrapped before scaling (an octave 2^k finer would otherwise lose its texels to float precision)
- * and offset at random, so two octaves do not show the same strokes at two sizes. */
+ * and offset at random, so two octaves do not show the same strokes at two sizes.  The wrap is centred on
+ * 0, where a box projection's object coordinates cross it: the patches (tile_cells) are not periodic, so
+ * a wrap shows as a seam, here only 128 tiles from the origin. */
 vec2 octave_st(vec2 st, float k)
 {
   if (k == 0.0) {
     return st;
   }
-  vec2 sw = st - OCTAVE_WRAP * floor(st / OCTAVE_WRAP);
+  vec2 sw = st - OCTAVE_WRAP * floor(st / OCTAVE_WRAP + 0.5);
   return sw * exp2(k) + 16.0 * hash22(vec2(k * 0.7548777, obj.tile_vary.w + 11.0));
 }
 
@@ -214,8 +216,11 @@ vec3 hatch_at(vec2 st, vec2 dx, vec2 dy)
   }
   float lx = length(dx), ly = length(dy);
   float major = max(lx, ly), minor = min(lx, ly);
-  int n = int(clamp(floor(major / max(minor, 1e-12)), 1.0, float(MAX_ANISO)));
-  float rho = log2(max(major / float(n) * obj.level_size_a.x, 1e-12));
+  /* The level of detail follows the anisotropy continuously (the samples' count cannot): a level chosen by
+   * major / n jumped where n did, a seam across a receding floor at each whole ratio. */
+  float an = clamp(major / max(minor, 1e-12), 1.0, float(MAX_ANISO));
+  int n = int(ceil(an - 0.05));
+  float rho = log2(max(major / an * obj.level_size_a.x, 1e-12));
   float lod = rho + obj.options.z;
   vec2 axis = lx > ly ? dx : dy;
   /* The octaves: k0 alone, or k0 and k1 with k1's share w1. */
