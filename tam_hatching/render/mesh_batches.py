@@ -355,3 +355,39 @@ def make_batch(arrays: MeshArrays) -> Any | None:
     vbo.attr_fill("island", arrays.islands if arrays.islands is not None else np.zeros((n, 3), np.float32))
     ibo = gpu.types.GPUIndexBuf(type="TRIS", seq=arrays.indices)
     return gpu.types.GPUBatch(type="TRIS", buf=vbo, elem=ibo)
+
+
+_DENSITY_NOTES: dict[tuple, list[str]] = {}
+
+
+def uv_density_note(mesh: Any, layer: Any) -> list[str]:
+    """Lines for the object panel when a UV island's texel density is DENSITY_NOTE times the object's
+    median or more (or as many times less): strokes keep one width on screen anyway (the octaves), but do
+    not run on across such an island's borders.  Cached by the UVs' content: panels redraw often.
+    """
+    n_loops = len(mesh.loops)
+    if n_loops == 0 or len(mesh.polygons) == 0:
+        return []
+    uvs = _corner_uvs(layer, n_loops)
+    key = (mesh.as_pointer(), layer.name, n_loops, hashlib.blake2b(uvs.tobytes(), digest_size=16).digest())
+    if key not in _DENSITY_NOTES:
+        n_faces = len(mesh.polygons)
+        corner_vert = np.empty(n_loops, np.int32)
+        mesh.loops.foreach_get("vertex_index", corner_vert)
+        loop_total = np.empty(n_faces, np.int32)
+        mesh.polygons.foreach_get("loop_total", loop_total)
+        area = np.empty(n_faces, np.float32)
+        mesh.polygons.foreach_get("area", area)
+        dens = uv_islands.island_density(corner_vert, loop_total, uvs, area)
+        far = max(float(dens.max()), 1.0 / max(float(dens.min()), 1e-9)) if len(dens) else 1.0
+        note = []
+        if far >= uv_islands.DENSITY_NOTE:
+            note = [
+                f"UV islands differ {far:.1f}x in texel density",
+                "Strokes keep their width but break at island borders",
+                "Unwrap for Hatching gives every island one density",
+            ]
+        if len(_DENSITY_NOTES) > 64:
+            _DENSITY_NOTES.clear()
+        _DENSITY_NOTES[key] = note
+    return _DENSITY_NOTES[key]

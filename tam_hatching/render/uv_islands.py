@@ -92,3 +92,40 @@ def island_placement(corner_vert: np.ndarray, loop_total: np.ndarray, uvs: np.nd
     if len(_CACHE) > _CACHE_SIZE:
         _CACHE.popitem(last=False)
     return out
+
+
+# An island this many times denser or sparser than the object's median (texels per unit length) is noted.
+DENSITY_NOTE = 2.0
+
+
+def island_density(
+    corner_vert: np.ndarray, loop_total: np.ndarray, uvs: np.ndarray, face_area: np.ndarray
+) -> np.ndarray:
+    """(n_islands,) each UV island's texel density relative to the object's median: sqrt(UV area / surface
+    area) over the island, divided by the area-weighted median of all islands (1 = as dense as most of the
+    surface).  Islands of no area read 1.
+    """
+    n_faces = len(loop_total)
+    if n_faces == 0:
+        return np.ones(0)
+    islands = face_islands(corner_vert, loop_total, uvs)
+    start = np.concatenate([[0], np.cumsum(loop_total)[:-1]]).astype(np.int64)
+    uv = np.nan_to_num(np.asarray(uvs, np.float64), nan=0.0, posinf=0.0, neginf=0.0)
+    nxt = np.arange(1, len(uv) + 1)
+    nxt[start + loop_total - 1] = start
+    face = np.repeat(np.arange(n_faces), loop_total)
+    cross = uv[:, 0] * uv[nxt, 1] - uv[nxt, 0] * uv[:, 1]  # the shoelace formula, face by face
+    uv_area = np.abs(np.bincount(face, cross, n_faces)) / 2
+    k = int(islands.max()) + 1
+    a_uv = np.bincount(islands, uv_area, k)
+    a_3d = np.bincount(islands, np.asarray(face_area, np.float64), k)
+    ok = (a_uv > 0) & (a_3d > 0)
+    if not ok.any():
+        return np.ones(k)
+    dens = np.sqrt(a_uv[ok] / a_3d[ok])
+    order = np.argsort(dens)
+    cum = np.cumsum(a_3d[ok][order])
+    median = dens[order][np.searchsorted(cum, cum[-1] / 2)]
+    out = np.ones(k)
+    out[ok] = dens / median
+    return out

@@ -67,6 +67,9 @@ class TAM_PT_object(_ObjectPanel, bpy.types.Panel):
                 col.label(text="No UV map: box projection from object coordinates", icon="INFO")
             elif settings.uv_map and layer.name != settings.uv_map:
                 col.label(text=f"No UV map '{settings.uv_map}': using '{layer.name}'", icon="ERROR")
+            if layer is not None and context.mode != "EDIT_MESH":  # edit mode holds the UVs in BMesh
+                for i, line in enumerate(mesh_batches.uv_density_note(mesh, layer)):
+                    col.label(text=line, icon="INFO" if i == 0 else "BLANK1")
             col.operator("tam.unwrap_for_hatching", icon="UV")
         else:
             _prop(col, settings, "uv_map")

@@ -142,3 +142,38 @@ def test_island_computation():
     bad = uv.copy()
     bad[0] = np.nan
     assert len(uv_islands.face_islands(cv, np.full(n, 4), bad)) == n
+
+
+def test_island_density_relative_to_the_median():
+    # Three unit quads in a row, each its own UV island: two at one UV unit per unit, one 4x denser in UV.
+    cv = np.array([0, 1, 5, 4, 1, 2, 6, 5, 2, 3, 7, 6])
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    uv = np.concatenate([square, square + 2.0, square * 4.0 + 5.0])
+    dens = uv_islands.island_density(cv, np.full(3, 4), uv, np.ones(3))
+    assert dens == pytest.approx([1.0, 1.0, 4.0])
+    # No area in UV (a collapsed island) reads 1; so does an empty mesh.
+    flat = uv.copy()
+    flat[8:] = 0.5
+    assert uv_islands.island_density(cv, np.full(3, 4), flat, np.ones(3)) == pytest.approx([1.0, 1.0, 1.0])
+    assert len(uv_islands.island_density(cv[:0], np.zeros(0, int), uv[:0], np.zeros(0))) == 0
+
+
+def test_the_object_panel_notes_uv_islands_of_uneven_density(bpy_run):
+    run = bpy_run(
+        """
+        import tam_hatching
+        from tam_hatching.render import mesh_batches
+        tam_hatching.register()
+        bpy.ops.mesh.primitive_cube_add()
+        cube = bpy.context.object
+        layer = cube.data.uv_layers.active
+        even = mesh_batches.uv_density_note(cube.data, layer)
+        for loop in cube.data.loops:  # the first face's island shrunk 5x in UV
+            if loop.index < 4:
+                layer.uv[loop.index].vector *= 0.2
+        emit([even, mesh_batches.uv_density_note(cube.data, layer)])
+        """
+    )
+    even, uneven = run.result
+    assert even == []
+    assert uneven[0] == "UV islands differ 5.0x in texel density"
