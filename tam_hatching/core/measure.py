@@ -1,8 +1,10 @@
 """Measurements of a TAM (nesting, tone table, spacing, crispness, threshold reconstruction, memory) and of
-rendered images (mid-grey share, repetition).
+rendered images (mid-grey share, repetition, stroke width).
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 
@@ -130,6 +132,115 @@ def repetition(img: np.ndarray, period: float, mask: np.ndarray | None = None, s
     along_x = ac[np.ix_(near, lags)].max()
     along_y = ac[np.ix_(lags, near)].max()
     return float(max(along_x, along_y))
+
+
+class StrokeWidths(NamedTuple):
+    """Per-block stroke widths of an image (``stroke_widths``): one entry per block that holds strokes."""
+
+    widths: np.ndarray  # (N,) median width across the block's strokes, pixels
+    centres: np.ndarray  # (N, 2) the block's centre, (row, column) in pixels
+    coherence: np.ndarray  # (N,) how one-directional its strokes are: 1 parallel lines, 0 no direction
+
+
+def _runs(
+    d: np.ndarray, ok: np.ndarray, ink_from: float, block: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Ink runs along the rows of `d` within each block-wide segment of a row: (mass, block row, block
+    column) of each run that has paper in `ok` on both sides (a run cut by a segment's end or by the mask
+    is not measured).
+    """
+    h, w = d.shape
+    seg = d.reshape(h, w // block, block)
+    good = ok.reshape(h, w // block, block)
+    ink = (seg > ink_from) & good
+    paper = ~ink & good
+    pad = np.zeros((h, w // block, 1), bool)
+    edges = np.diff(np.concatenate([pad, ink, pad], axis=2).astype(np.int8), axis=2)
+    r, c, start = np.nonzero(edges == 1)
+    end = np.nonzero(edges == -1)[2]  # one past the run; nonzero orders both alike
+    padded = np.concatenate([pad, paper, pad], axis=2)
+    closed = padded[r, c, start] & padded[r, c, end + 1]
+    cum = np.concatenate([np.zeros((h, w // block, 1)), np.cumsum(seg, axis=2)], axis=2)
+    mass = cum[r, c, end] - cum[r, c, start]
+    return mass[closed], r[closed] // block, c[closed]
+
+
+def _gradient(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(d/dy, d/dx) by Scharr's kernels, whose direction is nearly unbiased (central differences turn
+    the gradient of an anti-aliased line toward the diagonals by up to 10 degrees).
+    """
+    p = np.pad(a, 1, mode="edge")
+    smooth_x = 3 * p[:, :-2] + 10 * p[:, 1:-1] + 3 * p[:, 2:]
+    smooth_y = 3 * p[:-2] + 10 * p[1:-1] + 3 * p[2:]
+    return (smooth_x[2:] - smooth_x[:-2]) / 32, (smooth_y[:, 2:] - smooth_y[:, :-2]) / 32
+
+
+def stroke_widths(
+    d: np.ndarray,
+    mask: np.ndarray | None = None,
+    block: int = 32,
+    ink_from: float = 0.05,
+    min_runs: int = 4,
+) -> StrokeWidths:
+    """Stroke width on screen, in blocks of `block` x `block` pixels: in each block, the median over its
+    ink runs (pixels darker than `ink_from`) of the ink across the run, measured perpendicular to the
+    block's dominant stroke direction (from the structure tensor of the darkness). A run's width is its
+    ink mass (the sum of darkness) along the image axis nearest that perpendicular, times the cosine
+    between the two, so an anti-aliased line narrower than a pixel reads its width (a 0.5 px line 0.5, not
+    the 1 or 2 px it greys), and the width does not depend on where a line falls between pixels.
+
+    `d` is darkness (H x W, 0 paper .. 1 ink); `mask` (H x W bool) limits the pixels measured: runs that
+    touch its edge, or a block's, are left out. Blocks with fewer than `min_runs` measured runs are left
+    out. Where strokes touch, their runs merge (crossed strokes, the darkest tones), and the median reads
+    wider.
+    """
+    a = np.asarray(d, dtype=np.float64)
+    if a.ndim != 2:
+        raise ValueError(f"a 2D darkness image is needed, got shape {a.shape}")
+    if block < 4:
+        raise ValueError(f"blocks of {block} px are too small to hold a stroke")
+    m = np.ones(a.shape, bool) if mask is None else np.asarray(mask, dtype=bool)
+    if m.shape != a.shape:
+        raise ValueError(f"the mask's shape {m.shape} is not the image's {a.shape}")
+    bh, bw = a.shape[0] // block, a.shape[1] // block
+    if bh == 0 or bw == 0:
+        raise ValueError(f"an image of {a.shape} holds no block of {block} px")
+    a, m = a[: bh * block, : bw * block], m[: bh * block, : bw * block]
+    gy, gx = _gradient(a)
+    inside = m.copy()  # gradients across the mask's edge are not the strokes'
+    inside[1:-1, 1:-1] &= m[:-2, 1:-1] & m[2:, 1:-1] & m[1:-1, :-2] & m[1:-1, 2:]
+
+    def per_block(x: np.ndarray) -> np.ndarray:
+        return (x * inside).reshape(bh, block, bw, block).sum(axis=(1, 3))
+
+    jxx, jyy, jxy = per_block(gx * gx), per_block(gy * gy), per_block(gx * gy)
+    # The gradient's dominant direction: across the strokes.
+    theta = 0.5 * np.arctan2(2 * jxy, jxx - jyy)
+    trace = jxx + jyy
+    coherence = np.hypot(jxx - jyy, 2 * jxy) / np.maximum(trace, 1e-12)
+    across_x = np.abs(np.cos(theta)) >= np.abs(np.sin(theta))  # rows cross the strokes most squarely
+
+    mass_r, br_r, bc_r = _runs(a, m, ink_from, block)
+    mass_c, bc_c, br_c = _runs(a.T, m.T, ink_from, block)  # rows of the transpose: columns
+    keep_r = across_x[br_r, bc_r]
+    keep_c = ~across_x[br_c, bc_c]
+    br = np.concatenate([br_r[keep_r], br_c[keep_c]])
+    bc = np.concatenate([bc_r[keep_r], bc_c[keep_c]])
+    cos = np.where(across_x, np.abs(np.cos(theta)), np.abs(np.sin(theta)))
+    width = np.concatenate([mass_r[keep_r], mass_c[keep_c]]) * cos[br, bc]
+
+    ids = br * bw + bc
+    order = np.argsort(ids, kind="stable")
+    ids, width = ids[order], width[order]
+    uniq, first, counts = np.unique(ids, return_index=True, return_counts=True)
+    full = counts >= min_runs
+    medians = np.array([np.median(width[f : f + n]) for f, n in zip(first[full], counts[full], strict=True)])
+    uniq = uniq[full]
+    rows, cols = uniq // bw, uniq % bw
+    centres = np.stack([(rows + 0.5) * block, (cols + 0.5) * block], axis=1).astype(np.float64)
+    return StrokeWidths(
+        widths=medians.reshape(-1), centres=centres.reshape(-1, 2), coherence=coherence[rows, cols]
+    )
 
 
 def threshold_errors(tam: Tam, tp: pack.ThresholdPack | None = None) -> np.ndarray:
