@@ -147,6 +147,21 @@ def darkness(path: str | Path) -> np.ndarray:
     return 1.0 - img.mean(axis=2)
 
 
+def stroke_width(d: np.ndarray) -> float:
+    """Median stroke width on screen, pixels, over the 32 px blocks with strokes (measure.stroke_widths)."""
+    from tam_hatching.core import measure
+
+    return float(np.median(measure.stroke_widths(d).widths))
+
+
+def enlarged(d: np.ndarray) -> np.ndarray:
+    """The middle half of an image enlarged 2x (nearest pixel): what a level of detail one level too coarse
+    draws, a control for the stroke-size measures.
+    """
+    h, w = d.shape
+    return np.kron(d[h // 4 : h // 4 + h // 2, w // 4 : w // 4 + w // 2], np.ones((2, 2)))
+
+
 def stroke_spacing(d: np.ndarray) -> float:
     """Dominant stroke spacing in pixels: image size over the power-weighted mean radial frequency."""
     n = d.shape[0]

@@ -15,7 +15,15 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
-from helpers.render_scene import SCENE_PRELUDE, darkness, read_png, stroke_spacing, tam_file
+from helpers.render_scene import (
+    SCENE_PRELUDE,
+    darkness,
+    enlarged,
+    read_png,
+    stroke_spacing,
+    stroke_width,
+    tam_file,
+)
 from helpers.samples import COLOR_PALETTE
 
 pytestmark = pytest.mark.blender
@@ -236,12 +244,25 @@ emit(res)
 def test_eevee_constant_stroke_size(tmp_path, tmp_path_factory, blender_user_dirs):
     tam = tam_file(tmp_path_factory)
     run = run_bpy(SPACING, args=[str(tam), str(tmp_path)], user_dirs=blender_user_dirs)
-    closest, near, far = (stroke_spacing(darkness(p)) for p in run.result)
+    images = [darkness(p) for p in run.result]
+    closest, near, far = (stroke_spacing(d) for d in images)
     print(f"stroke spacing: {closest:.2f} px at distance 0.25, {near:.2f} px at 1, {far:.2f} px at 4")
-    # From 1 to 4 the camera-driven level of detail moves two levels coarser: strokes keep their size.
+    w_closest, w_near, w_far = (stroke_width(d) for d in images)
+    w_enlarged = stroke_width(enlarged(images[1]))
+    print(
+        f"stroke width: {w_closest:.2f} px at distance 0.25, {w_near:.2f} px at 1, {w_far:.2f} px at 4; "
+        f"the distance-1 image enlarged 2x {w_enlarged:.2f} px"
+    )
+    # From 1 to 4 the camera-driven level of detail moves two levels coarser: strokes keep their size
+    # (widths 1.21 and 1.24 px, spacing 3.9 and 4.2 px).
+    assert max(w_near, w_far) / min(w_near, w_far) < 1.4
     assert max(near, far) / min(near, far) < 1.5
-    # Control for the measure: closer than 1 there is no finer level, so strokes grow 4x on screen (seen as
-    # a bit over 2x: nearest-texel magnification adds pixel edges to the spectrum).
+    # Controls for the measures. A level of detail one level off draws the strokes 2x as wide: the width
+    # measure reads 2.0x, past its bound (the spacing measure reads it as about 1.5x). Closer than 1 there
+    # is no finer level, so strokes grow 4x on screen: the width reads 4.1x, the spacing a bit over 2x
+    # (nearest-texel magnification adds pixel edges to the spectrum).
+    assert w_enlarged / w_near > 1.4 * 1.2
+    assert w_closest / w_near > 3.0
     assert closest / near > 2.0
 
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
-from helpers.render_scene import SCENE_PRELUDE, darkness, stroke_spacing, tam_file
+from helpers.render_scene import SCENE_PRELUDE, darkness, enlarged, stroke_spacing, stroke_width, tam_file
 
 pytestmark = pytest.mark.blender
 
@@ -194,10 +194,23 @@ emit(res)
 def test_constant_stroke_size(tmp_path, tmp_path_factory, blender_user_dirs):
     tam = tam_file(tmp_path_factory)
     run = run_bpy(STROKE_SIZE, args=[str(tam), str(tmp_path)], user_dirs=blender_user_dirs)
-    closest, near, far = (stroke_spacing(darkness(p)) for p in run.result)
+    images = [darkness(p) for p in run.result]
+    closest, near, far = (stroke_spacing(d) for d in images)
     print(f"stroke spacing: {closest:.2f} px at distance 0.25, {near:.2f} px at 1, {far:.2f} px at 4")
-    # From 1 to 4 the shader moves two levels coarser: strokes keep their size on screen.
+    w_closest, w_near, w_far = (stroke_width(d) for d in images)
+    w_enlarged = stroke_width(enlarged(images[1]))
+    print(
+        f"stroke width: {w_closest:.2f} px at distance 0.25, {w_near:.2f} px at 1, {w_far:.2f} px at 4; "
+        f"the distance-1 image enlarged 2x {w_enlarged:.2f} px"
+    )
+    # From 1 to 4 the shader moves two levels coarser: strokes keep their size on screen (widths 1.39 and
+    # 1.40 px, spacing 4.6 and 5.0 px).
+    assert max(w_near, w_far) / min(w_near, w_far) < 1.4
     assert max(near, far) / min(near, far) < 1.5
-    # Control for the measure: closer than 1 there is no finer level, so strokes grow 4x on screen (the
-    # measure says 2.4x: cut crisp there, lib_edge.glsl, their edges add the harmonics it averages in).
+    # Controls for the measures. A level of detail one level off draws the strokes 2x as wide: the width
+    # measure reads 1.9x, past its bound (the spacing measure reads such a 2x change as about 1.4x, which
+    # its bound of 1.5 lets through). Closer than 1 there is no finer level, so strokes grow 4x on screen:
+    # the width reads 3.2x (cut crisp there, lib_edge.glsl, so narrower than 4x), the spacing 2.4x.
+    assert w_enlarged / w_near > 1.4 * 1.2
+    assert w_closest / w_near > 2.5
     assert closest / near > 2.0
