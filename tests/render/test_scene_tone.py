@@ -108,6 +108,27 @@ def render_pair(name):
     scene.render.engine = "TAM_HATCHING"
     tam = render_png(f"{out}/{name}_tam.png")
     return [name, ee, tam]
+
+
+def render_objects(name):
+    """Which object each pixel shows: Workbench's flat object colours, object k (from 1) as the bits of k
+    in red, green and blue, without anti-aliasing; the scene's settings come back as they were."""
+    d, v = scene.display, scene.view_settings
+    kept = (scene.render.engine, d.render_aa, d.shading.light, d.shading.color_type, v.view_transform, v.look,
+            v.exposure)
+    meshes = [ob for ob in scene.objects if ob.type == "MESH"]
+    colours = [ob.color[:] for ob in meshes]
+    for k, ob in enumerate(meshes, start=1):
+        ob.color = (k & 1, (k >> 1) & 1, (k >> 2) & 1, 1.0)
+    scene.render.engine = "BLENDER_WORKBENCH"
+    d.render_aa, d.shading.light, d.shading.color_type = "OFF", "FLAT", "OBJECT"
+    v.view_transform, v.look, v.exposure = "Standard", "None", 0.0
+    path = render_png(f"{out}/{name}_objects.png")
+    (scene.render.engine, d.render_aa, d.shading.light, d.shading.color_type, v.view_transform, v.look,
+     v.exposure) = kept
+    for ob, c in zip(meshes, colours):
+        ob.color = c
+    return path
 '''
 )
 
@@ -286,7 +307,7 @@ BUILDERS = {
 rows = []
 for name in sys.argv[3].split(","):
     BUILDERS[name]()
-    rows.append(render_pair(name))
+    rows.append([*render_pair(name), render_objects(name)])
 emit(rows)
 '''
 
@@ -309,14 +330,48 @@ def compare(eevee_png: str, tam_png: str) -> tuple[float, np.ndarray, np.ndarray
     tam = read_png(tam_png).astype(np.float64) / 255.0
     mask = ee[..., 3] > 0.99
     lum_ee = ee[..., :3] @ np.array([0.2126, 0.7152, 0.0722])
-    lum_tam = tam[..., :3].mean(axis=2)
-    sigma = 0.015 * ee.shape[1]
-    # Normalized convolution: the blur only mixes surface pixels.
+    b_ee, b_tam = _blurred_pair(lum_ee, tam[..., :3].mean(axis=2), mask)
+    return float(np.abs(b_ee - b_tam)[mask].mean()), b_ee, b_tam, mask
+
+
+def _blurred_pair(lum_ee: np.ndarray, lum_tam: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    sigma = 0.015 * lum_ee.shape[1]
+    # Normalized convolution: the blur only mixes pixels of the mask.
     m = mask.astype(np.float64)
     wsum = np.maximum(_blur(m, sigma), 1e-6)
-    b_ee = _blur(lum_ee * m, sigma) / wsum
-    b_tam = _blur(lum_tam * m, sigma) / wsum
-    return float(np.abs(b_ee - b_tam)[mask].mean()), b_ee, b_tam, mask
+    return _blur(lum_ee * m, sigma) / wsum, _blur(lum_tam * m, sigma) / wsum
+
+
+MAX_OBJECT_ERROR = 0.075  # the worst object: 0.060 (the sphere under the area light), then 0.045
+MIN_STROKES = 0.07  # std of the engine's luminance less its 1 px blur, on every object: 0.143 or more
+MIN_OBJECT_PIXELS = 200
+
+
+def object_ids(objects_png: str) -> np.ndarray:
+    """Per pixel, the object (from 1) that render_objects coloured there; 0 for the background."""
+    a = read_png(objects_png).astype(np.int64)
+    ids = (a[..., 0] > 127) * 1 + (a[..., 1] > 127) * 2 + (a[..., 2] > 127) * 4
+    return np.where(a[..., 3] > 127, ids, 0)
+
+
+def object_failures(eevee_png: str, lum_tam: np.ndarray, ids: np.ndarray) -> dict[int, str]:
+    """Objects whose tone, blurred within the object, is off EEVEE's by more than MAX_OBJECT_ERROR on
+    average, or that hold no strokes (a grey with EEVEE's tone is not hatching): object id -> why.
+    """
+    ee = read_png(eevee_png).astype(np.float64) / 255.0
+    surface = ee[..., 3] > 0.99
+    lum_ee = ee[..., :3] @ np.array([0.2126, 0.7152, 0.0722])
+    strokes = lum_tam - _blur(lum_tam, 1.0)
+    bad = {}
+    for k in np.unique(ids[surface]):
+        m = surface & (ids == k)
+        if m.sum() < MIN_OBJECT_PIXELS:
+            continue
+        b_ee, b_tam = _blurred_pair(lum_ee, lum_tam, m)
+        err, std = float(np.abs(b_ee - b_tam)[m].mean()), float(strokes[m].std())
+        if err > MAX_OBJECT_ERROR or std < MIN_STROKES:
+            bad[int(k)] = f"tone error {err:.4f}, strokes {std:.3f}"
+    return bad
 
 
 GROUPS = {
@@ -333,13 +388,25 @@ def test_tone_matches_eevee(group, tmp_path, blender_user_dirs):
         args=[str(tmp_path), str(RES), GROUPS[group], str(LOD_BIAS)],
         user_dirs=blender_user_dirs,
     )
-    errors = {}
-    for name, ee, tam in run.result:
-        err, *_ = compare(ee, tam)
+    errors, flat_passes = {}, []
+    for name, ee, tam, objects in run.result:
+        err, b_ee, _, mask = compare(ee, tam)
         errors[name] = err
-        print(f"{name}: mean blurred tone error {err:.4f}")
+        ids = object_ids(objects)
+        assert len(np.unique(ids[mask])) >= 2, name  # the object pass sees the scene's objects
+        lum_tam = read_png(tam)[..., :3].astype(np.float64).mean(axis=2) / 255.0
+        worst = object_failures(ee, lum_tam, ids)
+        print(f"{name}: mean blurred tone error {err:.4f}; failing objects {worst}")
+        assert not worst, (name, worst)
+        # Control: a flat grey at EEVEE's mean tone fails every scene: by an object's tone in 14 of the 19
+        # (not where EEVEE's objects share one tone: world, back faces; nor emissive, environment turned:
+        # 0.053, 0.042), by the missing strokes in all. The frame's mean error alone let 5 through.
+        flat = np.full(mask.shape, b_ee[mask].mean())
+        if not object_failures(ee, flat, ids):
+            flat_passes.append(name)
     bad = {k: round(v, 4) for k, v in errors.items() if v > MAX_ERROR}
     assert not bad, bad
+    assert not flat_passes, flat_passes
 
 
 PAPER = (
@@ -426,8 +493,9 @@ light("POINT", location=(0, 0, 1), energy=1000.0, use_shadow=False)  # inside th
 light("SUN", direction=(0.3, 0.5, -0.8), energy=3.0)
 scene.render.film_transparent = False
 first = render_png(f"{out}/bad_input.png")
+objects = render_objects("bad_input")
 scene.view_settings.view_transform = "False Color"
-emit([first, render_png(f"{out}/false_color.png")])
+emit([[first, render_png(f"{out}/false_color.png")], objects])
 """
 )
 
@@ -437,10 +505,19 @@ def test_bad_scene_input_renders_with_notes(tmp_path, blender_user_dirs):
     log = run.stdout + run.stderr
     notes = [line for line in log.splitlines() if "TAM Hatching:" in line]
     print("\n".join(notes))
-    for png in run.result:
+    pngs, objects = run.result
+    ids = object_ids(objects)
+    for png in pngs:
         d = darkness(png)
-        print(png, "mean darkness", d.mean())
-        assert 0.05 < d.mean() < 0.95  # neither a black nor a blank frame
+        strokes = d - _blur(d, 1.0)
+        # Each surface (sphere, floor) is hatched: neither solid black nor blank paper, nor a flat grey.
+        # The frame's mean alone (0.05-0.95) passed a solid black sphere and floor, 0.66 with the paper.
+        per_object = [
+            (round(float(d[ids == k].mean()), 3), round(float(strokes[ids == k].std()), 3)) for k in (1, 2)
+        ]
+        print(png, "mean darkness", round(d.mean(), 3), "sphere, floor: (mean, strokes)", per_object)
+        for mean, std in per_object:
+            assert 0.05 < mean < 0.95 and std > MIN_STROKES
     expected_notes = (
         "energy -500",
         "energy nan",
