@@ -1,5 +1,6 @@
 """A file saved before the defaults changed (Stroke Scale 4, a 256 px default TAM of 4 levels) renders as
-it did; a file saved now, or one that never used TAM Hatching, draws with the current defaults.
+it did, and keeps what its user set; a file saved now, or one that never used TAM Hatching, draws with the
+current defaults.
 
 A file from before is made the way the earlier version wrote one: the add-on's properties left at their
 defaults are not stored, and its scenes carry no defaults stamp (the add-on is unregistered while it
@@ -35,10 +36,12 @@ def render(name):
 def state():
     sc = bpy.context.scene
     ob = bpy.data.objects["Sphere"]
+    kept = bpy.data.objects.get("Kept")
     return {
         "stroke_scale": [ob.tam_hatching.stroke_scale, ob.tam_hatching.is_property_set("stroke_scale")],
         "size": [sc.tam_hatching.default_size, sc.tam_hatching.default_levels],
         "stamp": [sc.tam_hatching.defaults_version, sc.tam_hatching.is_property_set("defaults_version")],
+        "kept": [kept.tam_hatching.stroke_scale, kept.tam_hatching.lod_bias] if kept else None,
     }
 
 
@@ -60,12 +63,19 @@ res = {"new_scene": state()}
 render("current")
 ob = bpy.data.objects["Sphere"]
 ob.tam_hatching.stroke_scale = 4.0
-sc.tam_hatching.default_size, sc.tam_hatching.default_levels = 256, 4
+# Levels 3: set by the user in the earlier file, so not the earlier default (4) that versioning writes.
+sc.tam_hatching.default_size, sc.tam_hatching.default_levels = 256, 3
 render("earlier")
 ob.tam_hatching.property_unset("stroke_scale")
 sc.tam_hatching.property_unset("default_size")
 sc.tam_hatching.property_unset("default_levels")
 bpy.ops.wm.save_as_mainfile(filepath=out + "/now.blend")
+sc.tam_hatching.default_levels = 3
+# Out of view, set by the user: a Stroke Scale that is neither default, and a level bias.
+bpy.ops.mesh.primitive_cube_add(location=(0.0, -10.0, 0.0))
+bpy.context.active_object.name = "Kept"
+bpy.context.active_object.tam_hatching.stroke_scale = 3.0
+bpy.context.active_object.tam_hatching.lod_bias = -1.0
 sc.tam_hatching.property_unset("defaults_version")  # the earlier version had no stamp
 tam_hatching.unregister()
 bpy.ops.wm.save_as_mainfile(filepath=out + "/earlier.blend")
@@ -98,12 +108,20 @@ def test_files_from_before_keep_their_look_and_new_ones_get_the_new_defaults(
 ) -> None:
     r = run_bpy(SNIPPET, args=[str(tmp_path)], user_dirs=blender_user_dirs).result
     # Stamped in memory as soon as it is opened (so an auto-save carries the stamp too).
-    assert r["new_scene"] == {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": [2, True]}
-    # Opened: the earlier defaults written in, stamped; saved and opened again, nothing more to do.
-    assert r["earlier"] == {"stroke_scale": [4.0, True], "size": [256, 4], "stamp": [2, True]}
+    current_defaults = {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": [2, True], "kept": None}
+    assert r["new_scene"] == current_defaults
+    # Opened: the earlier defaults written where the file left them unset (the sphere's Stroke Scale, the
+    # default TAM's size), what the user set kept (3 levels; the other object's Stroke Scale 3 and level
+    # bias), stamped; saved and opened again, nothing more to do.
+    assert r["earlier"] == {
+        "stroke_scale": [4.0, True],
+        "size": [256, 3],
+        "stamp": [2, True],
+        "kept": [3.0, -1.0],
+    }
     assert r["earlier_saved_again"] == r["earlier"]
-    assert r["now"] == {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": [2, True]}
-    assert r["other"] == {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": [2, True]}
+    assert r["now"] == current_defaults
+    assert r["other"] == current_defaults
     assert r["enabled_over"] == r["earlier"]
 
     earlier, opened = read_png(tmp_path / "earlier.png"), read_png(tmp_path / "earlier_opened.png")
