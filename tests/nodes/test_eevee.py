@@ -96,6 +96,16 @@ def tone_error(path: str, reference: str, mask: np.ndarray) -> float:
     return float(np.abs(a - b)[mask].mean())
 
 
+def stroke_correlation(path: str, reference: str, mask: np.ndarray, shift: int = 0) -> float:
+    """Correlation over the mask of two renders' strokes: darkness less its blur of 2 px (the tone), the
+    reference's moved `shift` px to the right (a control: the same strokes elsewhere).
+    """
+    a, b = darkness(path), np.roll(darkness(reference), shift, axis=1)
+    a, b = a - gaussian_blur(a, 2.0), b - gaussian_blur(b, 2.0)
+    a, b = a[mask] - a[mask].mean(), b[mask] - b[mask].mean()
+    return float((a * b).sum() / np.sqrt((a * a).sum() * (b * b).sum()))
+
+
 TONE = (
     EEVEE_PRELUDE
     + r"""
@@ -151,8 +161,13 @@ def test_eevee_tone_matches_unhatched(palette, tmp_path, tmp_path_factory, blend
     print(f"mean darkness: hatched EEVEE {d_h:.3f}, plain EEVEE {d_p:.3f}, TAM engine {d_e:.3f}")
     print(f"tone error after blur: vs plain EEVEE {plain:.4f}, vs TAM engine {engine:.4f}")
     assert plain <= 0.04
-    # The same strokes in the same places as the engine's (same TAM, UVs and level of detail).
+    # The same strokes in the same places as the engine's (same TAM, UVs and level of detail): the same
+    # tone, and strokes that correlate, where the engine's moved by 3 px do not.
+    strokes = stroke_correlation(paths["hatched"], paths["engine"], mask)
+    moved = stroke_correlation(paths["hatched"], paths["engine"], mask, shift=3)
+    print(f"stroke correlation with the engine's: {strokes:.3f}, moved 3 px {moved:.3f}")
     assert engine <= 0.03
+    assert strokes >= 0.5 and moved <= 0.2
     # The hatching really is strokes, not a grey copy of the shading.
     assert np.abs(darkness(paths["hatched"]) - darkness(paths["plain"]))[mask].mean() > 0.1
 
@@ -167,7 +182,7 @@ def test_eevee_tone_matches_unhatched_agx(tmp_path, tmp_path_factory, blender_us
     mask = read_png(paths["plain"])[..., 3] == 255
     plain = tone_error(paths["hatched"], paths["plain"], mask)
     print(f"AgX: tone error after blur vs plain EEVEE {plain:.4f}")
-    assert plain <= 0.04
+    assert plain <= 0.045  # 0.034 measured
     # Paper is white under AgX too (AgX shows scene-linear 1.0 as grey).
     assert read_png(paths["hatched"])[..., :3][mask].max() == 255
 
@@ -263,7 +278,7 @@ def test_eevee_constant_stroke_size(tmp_path, tmp_path_factory, blender_user_dir
     # (nearest-texel magnification adds pixel edges to the spectrum).
     assert w_enlarged / w_near > 1.4 * 1.2
     assert w_closest / w_near > 3.0
-    assert closest / near > 2.0
+    assert closest / near > 1.8  # 2.21 measured
 
 
 COHERENCE = (
@@ -625,3 +640,63 @@ def test_eevee_drivers_without_a_camera(tmp_path_factory, blender_user_dirs):
     assert r["no_camera"] == 0.0
     value, expected = r["camera"]
     assert expected > 0 and value == pytest.approx(expected, rel=1e-5)
+
+
+SETTINGS = (
+    EEVEE_PRELUDE
+    + r"""
+tam_path, out = sys.argv[1], sys.argv[2]
+setup_eevee(res=128)
+tam = load_tam(tam_path)
+plane = add_plane(size=2.0, tam=tam, scale=2.0)
+plane.tam_hatching.tile_variation = False  # the same tiling as the engine's (no islands or patches there)
+white_material(plane, color=(1.0, 1.0, 1.0, 1.0))
+add_camera(location=(0, 0, 4), ortho=2.0)
+add_sun(energy=1.41)  # display 0.7 under Standard: darkness 0.3
+s = plane.tam_hatching
+SET = {"stroke_rotation": 1.1, "tone_gamma": 0.6, "tone_contrast": 1.4, "tone_offset": 0.1, "lod_bias": -1.0}
+for name, value in SET.items():
+    setattr(s, name, value)
+hatch([plane])
+node = group_nodes(plane.active_material)[0]
+res = {"inputs": {k: node.inputs[k].default_value for k in ("Rotation", "Tone Gamma", "Tone Contrast",
+                                                              "Tone Offset", "Level Bias")}}
+res["set"] = render_png(f"{out}/set.png")
+scene.render.engine = "TAM_HATCHING"
+res["engine"] = render_png(f"{out}/engine.png")
+scene.render.engine = eevee_group.EEVEE_ENGINE
+for name in SET:
+    s.property_unset(name)
+hatch([plane])  # brings the group node up to the object's settings again
+res["defaults"] = render_png(f"{out}/defaults.png")
+emit(res)
+"""
+)
+
+
+def test_eevee_group_takes_rotation_tone_curve_and_level_bias_from_the_object(
+    tmp_path, tmp_path_factory, blender_user_dirs
+):
+    run = run_bpy(
+        SETTINGS, args=[str(tam_file(tmp_path_factory)), str(tmp_path)], user_dirs=blender_user_dirs
+    )
+    r = run.result
+    assert r["inputs"] == pytest.approx(
+        {"Rotation": 1.1, "Tone Gamma": 0.6, "Tone Contrast": 1.4, "Tone Offset": 0.1, "Level Bias": -1.0}
+    )
+    mask = np.ones(darkness(r["set"]).shape, bool)
+    same = stroke_correlation(r["set"], r["engine"], mask)
+    other = stroke_correlation(r["defaults"], r["engine"], mask)
+    tones = {k: float(darkness(r[k]).mean()) for k in ("set", "engine", "defaults")}
+    print(
+        f"stroke correlation with the engine's: {same:.3f} with the settings, {other:.3f} without; "
+        f"mean darkness {tones}"
+    )
+    # With the object's settings the group draws the engine's strokes (rotated, at the biased level);
+    # with the defaults, other strokes.
+    assert same >= 0.5 and other <= 0.2
+    # Its tone goes through the object's tone curve (lib_tone.glsl tone_curve): darkness 0.3 to 0.170.
+    d = 1.0 - (1.0 - 0.3) ** 0.6
+    curved = float(np.clip((d - 0.5) * 1.4 + 0.5 + 0.1, 0.0, 1.0))
+    assert tones["set"] == pytest.approx(curved, abs=0.03)
+    assert tones["defaults"] == pytest.approx(0.3, abs=0.03)

@@ -58,3 +58,49 @@ def test_generate_operator_takes_stroke_shapes(bpy_run, tmp_path):
     assert achieved == sorted(achieved) and achieved[-1] > 0.3, achieved  # the marks were drawn
     assert "pressure" in res["pressure"] and res["pressure_new"] == 0
     assert "does not exist" in res["image"] and res["image_new"] == 0
+
+
+LEVELS_CAP = (
+    ARTIST_PRELUDE
+    + r"""
+from tam_hatching.core import tamfile
+from tam_hatching.render.shaders import MAX_LEVELS
+bpy.ops.wm.read_homefile(use_empty=True)
+scene = bpy.context.scene
+res = {"max": MAX_LEVELS, "hard_max": {}}
+for op in (bpy.ops.tam.generate, bpy.ops.tam.add_builtin, bpy.ops.tam.bake_grease_pencil):
+    res["hard_max"][op.idname()] = op.get_rna_type().properties["levels"].hard_max
+wm = bpy.context.window_manager.tam_hatching
+for owner, name in ((wm, "gen_levels"), (wm, "bake_levels"), (scene.tam_hatching, "default_levels")):
+    res["hard_max"][name] = owner.bl_rna.properties[name].hard_max
+    setattr(owner, name, 8)  # more than the shaders take: capped
+    res[name] = getattr(owner, name)
+# Asked for 8 levels, the operator makes what the shaders take, and it renders.
+bpy.ops.tam.generate(style="hatch", tones=2, resolution=256, levels=8, seed=1, tam_name="Capped")
+tam = tam_assets.tam_from_block(tam_assets.find_tam("Capped"))
+res["sizes"] = list(tam.sizes)
+scene.render.engine = "TAM_HATCHING"
+scene.render.resolution_x = scene.render.resolution_y = 32
+bpy.ops.mesh.primitive_plane_add()
+bpy.context.object.tam_hatching.tam = tam_assets.find_tam("Capped")
+cam = bpy.data.objects.new("cam", bpy.data.cameras.new("cam"))
+cam.location = (0.0, 0.0, 3.0)
+scene.collection.objects.link(cam)
+scene.camera = cam
+scene.render.filepath = sys.argv[1] + "/capped.png"
+bpy.ops.render.render(write_still=True)
+emit(res)
+"""
+)
+
+
+def test_levels_are_capped_at_what_the_shaders_take(bpy_run, tmp_path):
+    res = bpy_run(LEVELS_CAP, args=[str(tmp_path)]).result
+    cap = res["max"]
+    print("levels cap", cap, res)
+    # Every Levels option: generate, built-in TAMs, the bake, the sidebar's two, the scene's default.
+    assert set(res["hard_max"].values()) == {cap} and len(res["hard_max"]) == 6
+    assert res["gen_levels"] == res["bake_levels"] == res["default_levels"] == cap
+    assert res["sizes"] == [256 >> k for k in range(cap)]
+    img = np.asarray(Image.open(tmp_path / "capped.png").convert("L"))
+    assert img.min() < 128  # the capped TAM renders strokes
