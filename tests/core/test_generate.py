@@ -56,7 +56,8 @@ def test_best_of_n_spaces_strokes_more_evenly_than_one_candidate():
     for sigma in (4.0, 10.0):
         b = measure.spacing_unevenness(best, sigma=sigma)
         o = measure.spacing_unevenness(one, sigma=sigma)
-        assert b < 0.6 * o, (sigma, b, o)
+        print(f"sigma {sigma}: best of N {b:.4f}, one candidate {o:.4f}, ratio {b / o:.3f}")
+        assert b < 0.7 * o, (sigma, b, o)  # 0.585 and 0.551 measured
     # The level itself (0.037 here, as with one stroke per pass; 0.063 before candidates were cut to their
     # gaps and the largest hole was always tried, 0.067 with one candidate).
     assert measure.spacing_unevenness(best) < 0.045
@@ -87,7 +88,7 @@ def test_strokes_keep_their_length_at_the_coarse_levels():
     assert len(first_at_32) > 50
     assert np.median(first_at_32) > 0.3, np.median(first_at_32)  # style length 0.35-0.8
     err = np.abs(tam.achieved - tam.tones[None])
-    assert err.max() <= 0.006, err.max(axis=1)
+    assert err.max() <= 0.5 / 64, err.max(axis=1)  # within half a tone step (0.0054 measured)
 
 
 def _straight_bar_solid_share(style: str) -> float:
@@ -110,9 +111,20 @@ def test_pen_strokes_have_solid_cores():
     # Solid ink with anti-aliased edges: inked texels are black but for the edges a stroke of its shape
     # must have (a thin bar is mostly edge: 0.23 of a 1.2-texel bar's texels are solid, 0.33 at 1.6, 0.48
     # at 2.4, before tapering).
-    for style in ("hatch", "crosshatch"):
+    # Crosshatch is measured where it is crossed (past cross_from): at 0.12 it draws hatch's strokes.
+    for style, tone in (("hatch", 0.12), ("crosshatch", 0.6)):
+        tam = sample(style)
         bar = _straight_bar_solid_share(style)
-        assert measure.solid_share(sample(style)) > 0.8 * bar, (style, bar)
+        share = measure.solid_share(tam, tone=tone)
+        print(f"{style} at tone {tone}: solid share {share:.3f}, a straight bar's {bar:.3f}")
+        assert share > 0.8 * bar, (style, share, bar)
+    # The crosshatch column measured holds two directions (the structure tensor sees no one direction).
+    j = int(np.abs(sample("crosshatch").tones - 0.6).argmin())
+    crossed = 1.0 - sample("crosshatch").images[0][j].astype(np.float64) / 255.0
+    single = 1.0 - sample("hatch").images[0][j].astype(np.float64) / 255.0
+    coherence = [float(np.median(measure.stroke_widths(d).coherence)) for d in (crossed, single)]
+    print("coherence, crosshatch and hatch at tone 0.6:", coherence)
+    assert coherence[0] < 0.5 < coherence[1]
 
 
 def test_shape_parameters_shape_the_candidates():

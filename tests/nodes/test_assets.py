@@ -7,7 +7,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from helpers.artist import ARTIST_PRELUDE, read_png
@@ -145,17 +144,15 @@ BUILTINS = (
     + r"""
 bpy.ops.wm.read_homefile(use_empty=True)
 res = {"cache": str(tam_assets.cache_dir())}
-t0 = time.perf_counter()
 bpy.ops.tam.add_builtin(builtin="color_stipple", tones=4, resolution=32, levels=1)
-res["first_seconds"] = time.perf_counter() - t0
 res["first_report"] = jobs.REPORTS[-1][1]
 ng = tam_assets.active_tam(bpy.context)
 res["name"], res["info"] = ng.name, tam_assets.info(ng)
 res["stored_bytes"] = len(tam_assets.tam_bytes(ng))
 res["files"] = sorted(p.name for p in tam_assets.cache_dir().glob("*.tam"))
-t0 = time.perf_counter()
 bpy.ops.tam.add_builtin(builtin="color_stipple", tones=4, resolution=32, levels=1)
-res["second_seconds"] = time.perf_counter() - t0
+# Read from the cache, not made and written again: the file keeps its time stamp.
+res["written"] = {p.name: p.stat().st_mtime_ns for p in tam_assets.cache_dir().glob("*.tam")}
 res["reused"] = tam_assets.active_tam(bpy.context) == ng and len(tam_assets.all_tams()) == 1
 res["report"] = jobs.REPORTS[-1][1]
 emit(res)
@@ -181,4 +178,4 @@ def test_builtin_tams_are_cached_in_the_user_folder(blender_user_dirs: UserDirs)
     assert "from the cache" in again["first_report"] and "from the cache" not in first["first_report"]
     repo_tams = list((REPO_ROOT / "tam_hatching").rglob("*.tam"))
     assert repo_tams == []
-    assert np.isfinite(again["second_seconds"])
+    assert again["written"] == first["written"]

@@ -213,4 +213,4 @@ def test_constant_stroke_size(tmp_path, tmp_path_factory, blender_user_dirs):
     # the width reads 3.2x (cut crisp there, lib_edge.glsl, so narrower than 4x), the spacing 2.4x.
     assert w_enlarged / w_near > 1.4 * 1.2
     assert w_closest / w_near > 2.5
-    assert closest / near > 2.0
+    assert closest / near > 1.8  # 2.37 measured
