@@ -135,6 +135,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 def test_bad_input_is_reported_and_changes_nothing(tmp_path: Path, blender_user_dirs: UserDirs) -> None:
     res = run_bpy(CASES, args=[str(tmp_path)], user_dirs=blender_user_dirs).result
 

@@ -96,6 +96,7 @@ jobs = importlib.import_module(PKG + ".jobs")
 """
 
 
+@pytest.mark.slow
 def test_scripting_contract_as_installed_extension(tmp_path: Path, blender_user_dirs: UserDirs) -> None:
     build = _build_module()
     zip_path = build.build(output_dir=tmp_path / "build")

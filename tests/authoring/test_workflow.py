@@ -132,6 +132,7 @@ def _session(tmp_path: Path, user_dirs: UserDirs) -> tuple[dict, Path, Path]:
     return run_bpy(SESSION, args=[str(blend), str(out), params], user_dirs=user_dirs).result, blend, out
 
 
+@pytest.mark.slow
 def test_artist_draws_bakes_saves_and_reloads(tmp_path: Path, blender_user_dirs: UserDirs) -> None:
     res, blend, out = _session(tmp_path, blender_user_dirs)
 

@@ -30,6 +30,7 @@ def test_generate_writes_a_tam_file(small_tam):
     assert tam.name == "small"
 
 
+@pytest.mark.slow
 def test_generate_colour_and_style_parameters(tmp_path):
     out = tmp_path / "c.tam"
     args = [

@@ -12,6 +12,7 @@ from helpers.samples import COLOR_PALETTE, sample
 from tam_hatching.core import tamfile
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("palette", [None, COLOR_PALETTE])
 def test_round_trip_is_bit_exact(tmp_path, palette):
     tam = sample("stipple" if palette else "hatch", palette=palette)

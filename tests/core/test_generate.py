@@ -14,6 +14,7 @@ from tam_hatching.core.styles import STYLES, StyleParams, propose, style_params,
 from tam_hatching.core.tam import tone_tolerance
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("style", STYLES)
 def test_every_style_nests_in_tone_and_scale(style):
     tam = sample(style)
@@ -41,6 +42,7 @@ def test_every_style_reaches_its_tones(style):
     assert tam.reached.all()
 
 
+@pytest.mark.slow
 def test_default_tam_sizes_and_tones_hit_their_targets():
     tam = generate("hatch", tones=32, seed=5)
     assert tam.sizes == (512, 256, 128, 64, 32)
@@ -63,6 +65,7 @@ def test_best_of_n_spaces_strokes_more_evenly_than_one_candidate():
     assert measure.spacing_unevenness(best) < 0.045
 
 
+@pytest.mark.slow
 def test_strokes_keep_their_length_at_the_coarse_levels():
     """At 32 px a whole stroke of the default hatch is about two of 64 tones' steps: strokes that start
     there go in as prefixes of their path and grow over the next columns instead of being shortened to
@@ -248,6 +251,7 @@ def test_chalk_uses_chalk_compositing_and_one_direction_in_the_highlights():
     assert np.abs(angle[light] - tam.params["angle"]).max() < 40
 
 
+@pytest.mark.slow
 def test_colour_tam_strokes_follow_the_palette_path():
     tam = sample("stipple", palette=COLOR_PALETTE)
     assert tam.is_color and tam.images[0].shape[-1] == 3

@@ -85,6 +85,7 @@ def test_threshold_evaluator_is_exact_at_the_ends():
         np.testing.assert_allclose(pack.evaluate_thresholds(tp.levels[lv], 1.0), darkest, atol=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("style", ["hatch", "stipple"])
 def test_magnified_strokes_cut_at_their_lookup_tone_keep_the_tone_and_lose_their_grey(style):
     """Magnified 4x (a pixel grid finer than the texels, unlike the random places the lookup tones are

@@ -267,6 +267,7 @@ def test_zip_holds_the_package_at_its_top_level(built_zip: Path, build_module: M
     assert not any(n.startswith(("tam_hatching/", "tests/", "scripts/", ".")) for n in names)
 
 
+@pytest.mark.slow
 @pytest.mark.blender
 @pytest.mark.smoke
 def test_installed_extension_enables_and_disables_cleanly(
@@ -304,6 +305,7 @@ emit(report)
     assert report["wheels_disabled"] == []
 
 
+@pytest.mark.slow
 @pytest.mark.blender
 @pytest.mark.smoke
 def test_enable_from_checkout(blender_user_dirs: UserDirs) -> None:

@@ -113,6 +113,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 def test_tam_asset_library_round_trip(tmp_path: Path, blender_user_dirs: UserDirs) -> None:
     lib, out, png = tmp_path / "library.blend", tmp_path / "out", tmp_path / "png"
     out.mkdir()

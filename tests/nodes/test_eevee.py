@@ -143,6 +143,7 @@ emit(paths)
 )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("palette", ["", COLOR_PALETTE], ids=["grey", "colour"])
 def test_eevee_tone_matches_unhatched(palette, tmp_path, tmp_path_factory, blender_user_dirs):
     """256 px and a stipple TAM (grey, and colour: coloured ink on the paper): strokes keep their size on
@@ -172,6 +173,7 @@ def test_eevee_tone_matches_unhatched(palette, tmp_path, tmp_path_factory, blend
     assert np.abs(darkness(paths["hatched"]) - darkness(paths["plain"]))[mask].mean() > 0.1
 
 
+@pytest.mark.slow
 def test_eevee_tone_matches_unhatched_agx(tmp_path, tmp_path_factory, blender_user_dirs):
     """The same under AgX (the factory view transform): the group's tone and output go through the
     measured view curve, so paper stays white and the light and shade stay EEVEE's.
@@ -213,6 +215,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 def test_eevee_object_tile_offset(tmp_path, tmp_path_factory, blender_user_dirs):
     """The node path starts each object's tiling at the engine's per-object offset: two objects with the
     same UVs and material show different parts of the tile, and the same with Break Repetition off.
@@ -256,6 +259,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 def test_eevee_constant_stroke_size(tmp_path, tmp_path_factory, blender_user_dirs):
     tam = tam_file(tmp_path_factory)
     run = run_bpy(SPACING, args=[str(tam), str(tmp_path)], user_dirs=blender_user_dirs)
@@ -309,6 +313,7 @@ emit(pairs)
 )
 
 
+@pytest.mark.slow
 def test_eevee_coherence(tmp_path, tmp_path_factory, blender_user_dirs):
     tam = tam_file(tmp_path_factory)
     run = run_bpy(COHERENCE, args=[str(tam), str(tmp_path)], user_dirs=blender_user_dirs)
@@ -403,6 +408,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 @pytest.mark.smoke
 def test_eevee_insert_remove_undo_save_append(tmp_path, tmp_path_factory, blender_user_dirs):
     tam = tam_file(tmp_path_factory)
@@ -565,6 +571,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 def test_eevee_bad_input(tmp_path, tmp_path_factory, blender_user_dirs):
     tam = tam_file(tmp_path_factory)
     other = tam_file(tmp_path_factory, seed=2)
@@ -632,6 +639,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 def test_eevee_drivers_without_a_camera(tmp_path_factory, blender_user_dirs):
     """A scene without a camera hatches without an error from the drivers on every frame."""
     run = run_bpy(NO_CAMERA, args=[str(tam_file(tmp_path_factory))], user_dirs=blender_user_dirs)
@@ -674,6 +682,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 def test_eevee_group_takes_rotation_tone_curve_and_level_bias_from_the_object(
     tmp_path, tmp_path_factory, blender_user_dirs
 ):

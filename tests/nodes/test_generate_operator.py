@@ -94,6 +94,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 def test_levels_are_capped_at_what_the_shaders_take(bpy_run, tmp_path):
     res = bpy_run(LEVELS_CAP, args=[str(tmp_path)]).result
     cap = res["max"]

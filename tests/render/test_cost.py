@@ -85,6 +85,7 @@ emit(out)
 )
 
 
+@pytest.mark.slow
 def test_no_combination_costs_many_times_the_plain_scheme(tmp_path_factory, blender_user_dirs):
     ratios = run_bpy(
         COSTS, args=[str(tam_file(tmp_path_factory)), str(PAIRS)], user_dirs=blender_user_dirs, timeout=900

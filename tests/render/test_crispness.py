@@ -80,6 +80,7 @@ emit(res)
 """
 
 
+@pytest.mark.slow
 def test_threshold_strokes_are_crisp_and_the_six_tone_blend_greys_them(bpy_run, tmp_path):
     res = bpy_run(SCRIPT, args=[str(tmp_path)]).result
     tam, wide = res.pop("tam"), res.pop("wide tam")
@@ -148,6 +149,7 @@ def test_magnified_strokes_are_solid_ink_with_pixel_wide_edges(bpy_run, tmp_path
         assert share[f"{scheme} 4"] < share[f"{scheme} 2"]  # the edges stay a pixel wide as strokes widen
 
 
+@pytest.mark.slow
 def test_colour_tams_keep_their_colours_close_up(bpy_run, tmp_path, tmp_path_factory):
     """A colour TAM's light inks are solid strokes with little darkness: a cut by darkness would take them
     away (the mean blue rose from 67 to 111 of 255 at 4 pixels per texel when it did), so colour TAMs
@@ -197,6 +199,7 @@ emit(res)
 """
 
 
+@pytest.mark.slow
 def test_the_schemes_still_twice_the_size_is_the_same_drawing_with_crisp_strokes(bpy_run, tmp_path):
     """The demo's schemes still is rendered at twice the frame size.  With Relative stroke size (the
     default) strokes are drawn twice as wide there, a level's texels two pixels across, so the volume and

@@ -82,6 +82,7 @@ emit(frame)
 """
 
 
+@pytest.mark.slow
 def test_kept_arrays_and_shadows_follow_motion_deformation_and_light(
     tmp_path, tmp_path_factory, blender_user_dirs
 ):

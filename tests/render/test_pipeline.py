@@ -42,6 +42,7 @@ emit({"files": res, "gouraud": gouraud, "version": bpy.app.version_string})
 )
 
 
+@pytest.mark.slow
 @pytest.mark.smoke
 def test_suzanne_all_schemes(tmp_path, blender_user_dirs):
     """Suzanne with the scene's default TAM in the three schemes (also run on bpy 4.5)."""
@@ -109,6 +110,7 @@ emit({"sizes": list(tam.sizes), "tones": len(tam.tones), "carriers": [b.name for
 """
 
 
+@pytest.mark.slow
 def test_animation_and_farm_determinism(tmp_path, tmp_path_factory, blender_user_dirs):
     tam = tam_file(tmp_path_factory)
     blend = tmp_path / "anim.blend"
@@ -180,6 +182,7 @@ emit(report)
 )
 
 
+@pytest.mark.slow
 def test_edge_cases(tmp_path, blender_user_dirs):
     run = run_bpy(EDGE_CASES, args=[str(tmp_path)], user_dirs=blender_user_dirs)
     r = run.result
@@ -342,6 +345,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 def test_looks(tmp_path, tmp_path_factory, blender_user_dirs):
     grey = tam_file(tmp_path_factory)
     colour = tam_file(tmp_path_factory, tones=32, palette="#1b3a6b,#b5452b")
@@ -397,6 +401,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 def test_lines(tmp_path, blender_user_dirs):
     r = run_bpy(LINES, args=[str(tmp_path)], user_dirs=blender_user_dirs).result
     assert darkness(r["off"]).max() == 0.0

@@ -62,6 +62,7 @@ def _render(args, tmp_path, user_dirs):
     return proc
 
 
+@pytest.mark.slow
 def test_bad_input_exits_2_with_a_message(tmp_path, bpy_run, blender_user_dirs):
     not_blend = tmp_path / "notes.blend"
     not_blend.write_text("not a blend file")
@@ -80,6 +81,7 @@ def test_bad_input_exits_2_with_a_message(tmp_path, bpy_run, blender_user_dirs):
     assert not list(tmp_path.glob("*.png"))
 
 
+@pytest.mark.slow
 def test_range_writes_each_frame_and_a_frame_alone_is_identical(tmp_path, bpy_run, blender_user_dirs):
     blend = _blend(bpy_run, tmp_path)
     r = _render([str(blend), "-a", "-o", str(tmp_path / "anim_####")], tmp_path, blender_user_dirs)
@@ -95,6 +97,7 @@ def test_range_writes_each_frame_and_a_frame_alone_is_identical(tmp_path, bpy_ru
     assert not np.array_equal(px[0], px[3])  # the light moved
 
 
+@pytest.mark.slow
 def test_scheme_and_default_tam_options(tmp_path, bpy_run, blender_user_dirs):
     blend = _blend(bpy_run, tmp_path)
     outs = {}

@@ -99,6 +99,7 @@ emit(result)
 )
 
 
+@pytest.mark.slow
 def test_viewport_matches_render_and_caches(tmp_path, blender_user_dirs):
     r = run_bpy(VIEWPORT, args=[str(tmp_path)], user_dirs=blender_user_dirs).result
     print(r)

@@ -97,6 +97,7 @@ def _seam(d: np.ndarray, dist_px: np.ndarray) -> float:
     return float(a[dist_px < 1.5].mean() / a[dist_px > 0.3 * RES / TILES].mean())
 
 
+@pytest.mark.slow
 def test_repetition_drops_and_tone_is_kept(tmp_path, tmp_path_factory, blender_user_dirs):
     tam = tam_file(tmp_path_factory)
     run = run_bpy(

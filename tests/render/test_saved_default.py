@@ -85,6 +85,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 @pytest.mark.smoke
 def test_default_tam_travels_in_the_blend(tmp_path: Path, blender_user_dirs: UserDirs) -> None:
     made = run_bpy(

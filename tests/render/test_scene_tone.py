@@ -381,6 +381,7 @@ GROUPS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("group", list(GROUPS))
 def test_tone_matches_eevee(group, tmp_path, blender_user_dirs):
     run = run_bpy(
@@ -442,6 +443,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 def test_paper_is_paper_and_eevee_extremes(tmp_path, blender_user_dirs):
     run = run_bpy(PAPER, args=[str(tmp_path), str(RES), "", str(LOD_BIAS)], user_dirs=blender_user_dirs)
     for name, ee_png, tam_png, paper_png, dither_png in run.result:
@@ -500,6 +502,7 @@ emit([[first, render_png(f"{out}/false_color.png")], objects])
 )
 
 
+@pytest.mark.slow
 def test_bad_scene_input_renders_with_notes(tmp_path, blender_user_dirs):
     run = run_bpy(BAD_INPUT, args=[str(tmp_path), str(RES), "", str(LOD_BIAS)], user_dirs=blender_user_dirs)
     log = run.stdout + run.stderr
@@ -559,6 +562,7 @@ emit([f12, f"{out}/viewport.png"])
 )
 
 
+@pytest.mark.slow
 def test_viewport_shows_paper_under_agx(tmp_path, blender_user_dirs):
     run = run_bpy(
         VIEWPORT_AGX, args=[str(tmp_path), str(RES), "", str(LOD_BIAS)], user_dirs=blender_user_dirs
@@ -586,6 +590,7 @@ emit([on, render_png(f"{out}/material_off.png")])
 )
 
 
+@pytest.mark.slow
 def test_tone_from_material_switch(tmp_path, blender_user_dirs):
     """A dark red material hatches darker than Blender's default grey, which the switch falls back to."""
     run = run_bpy(

@@ -177,6 +177,7 @@ def _tone_error(eevee: str, engine: str) -> float:
     return float(np.abs(_blur(e, sigma) - _blur(t, sigma))[_alpha(eevee)].mean())
 
 
+@pytest.mark.slow
 def test_surfaces_against_eevee(tmp_path, blender_user_dirs):
     run = run_bpy(SURFACES, args=[str(tmp_path)], user_dirs=blender_user_dirs)
     r = run.result
@@ -267,6 +268,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", ["POINT", "SPOT"])
 def test_point_and_spot_shadows_against_eevee(kind, tmp_path, blender_user_dirs):
     """The region a light's shadow darkens (its shadow on against off) matches EEVEE's."""

@@ -52,6 +52,7 @@ emit(rows)
 )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scheme", ["VOLUME", "THRESHOLD", "VOLUME:paper", "BLEND6"])
 def test_tone_fidelity(scheme, tmp_path, tmp_path_factory, blender_user_dirs):
     """Rendered darkness against the target, at column tones and between columns. The paper layout (Webb

@@ -135,6 +135,7 @@ emit(res)
 )
 
 
+@pytest.mark.slow
 def test_unwrap_for_hatching(tmp_path, blender_user_dirs):
     r = run_bpy(UNWRAP, args=[str(tmp_path)], user_dirs=blender_user_dirs).result
 
