@@ -503,6 +503,7 @@ emit([[first, render_png(f"{out}/false_color.png")], objects])
 
 
 @pytest.mark.slow
+@pytest.mark.smoke
 def test_bad_scene_input_renders_with_notes(tmp_path, blender_user_dirs):
     run = run_bpy(BAD_INPUT, args=[str(tmp_path), str(RES), "", str(LOD_BIAS)], user_dirs=blender_user_dirs)
     log = run.stdout + run.stderr

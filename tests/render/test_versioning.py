@@ -104,6 +104,7 @@ emit(res)
 
 
 @pytest.mark.slow
+@pytest.mark.smoke
 def test_files_from_before_keep_their_look_and_new_ones_get_the_new_defaults(
     tmp_path: Path, blender_user_dirs: UserDirs
 ) -> None:
