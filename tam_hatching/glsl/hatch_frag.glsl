@@ -205,7 +205,8 @@ vec2 octave_st(vec2 st, float k)
     return st;
   }
   vec2 sw = st - OCTAVE_WRAP * floor(st / OCTAVE_WRAP + 0.5);
-  return sw * exp2(k) + 16.0 * hash22(vec2(k * 0.7548777, obj.tile_vary.w + 11.0));
+  /* The offset is a plain function of k (no hash, no seed) so the EEVEE node group reads the same. */
+  return sw * exp2(k) + 16.0 * fract(k * vec2(0.7548777, 0.5698403));
 }
 
 vec3 hatch_at(vec2 st, vec2 dx, vec2 dy)

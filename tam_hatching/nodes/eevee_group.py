@@ -52,6 +52,7 @@ FORMAT = 1
 EEVEE_ENGINE = compat.EEVEE_ENGINE
 GROUP_PREFIX = "TAM Hatching"
 MIN_COS = 0.1  # foreshortening cap of the level of detail (silhouettes)
+OCTAVE_WRAP = 256.0  # tiles, as hatch_frag.glsl's
 
 INPUTS = (
     # name, socket type, default, (min, max)
@@ -374,10 +375,10 @@ def build(
     w1 = b.math("ADD", b.math("FRACT", near), b.math("FRACT", far))
     k1 = b.math("ADD", k0, b.math("SUBTRACT", b.math("SIGN", near), b.math("SIGN", far)))
     base = b.vmath("ADD", st, tile.outputs["Vector"])
-    # Wrapped before scaling (float precision at fine octaves; the tile repeats, so k = 0 reads the same).
-    wrapped = b.vmath(
-        "SUBTRACT", base, b.vmath("SCALE", b.vmath("FLOOR", b.vmath("SCALE", base, scale=1 / 64)), scale=64.0)
-    )
+    # Wrapped before scaling as the engine's octave_st (float precision at fine octaves; the tile repeats,
+    # so k = 0 reads the same), and offset by the same function of k.
+    centred = b.vmath("ADD", b.vmath("SCALE", base, scale=1 / OCTAVE_WRAP), (0.5, 0.5, 0.0))
+    wrapped = b.vmath("SUBTRACT", base, b.vmath("SCALE", b.vmath("FLOOR", centred), scale=OCTAVE_WRAP))
     one_minus = b.math("SUBTRACT", 1.0, dark)
 
     def octave(k: Any, share: Any) -> tuple[Any, Any, Any]:

@@ -289,6 +289,7 @@ def test_zip_holds_the_package_at_its_top_level(built_zip: Path, build_module: M
     assert not any(n.startswith(("tam_hatching/", "tests/", "scripts/", ".")) for n in names)
 
 
+@pytest.mark.slow
 @pytest.mark.blender
 @pytest.mark.smoke
 def test_installed_extension_enables_and_disables_cleanly(
@@ -326,6 +327,7 @@ emit(report)
     assert report["wheels_disabled"] == []
 
 
+@pytest.mark.slow
 @pytest.mark.blender
 @pytest.mark.smoke
 def test_platform_zips_hold_only_their_platforms_wheels(
