@@ -95,14 +95,12 @@ def _rgb(v: Any) -> tuple[float, float, float]:
 
 
 def _active_output(tree: Any, kind: str) -> Any:
-    outs = [n for n in tree.nodes if n.type == kind]
-    for n in outs:
-        if getattr(n, "is_active_output", False) and getattr(n, "target", "ALL") in ("ALL", "EEVEE"):
-            return n
-    for n in outs:
-        if getattr(n, "target", "ALL") in ("ALL", "EEVEE"):
-            return n
-    return outs[0] if outs else None
+    """The output node EEVEE draws with, by Blender's own rule: an output for EEVEE before one for All
+    (whichever is active), the active one among equals.  Files from 2.8x often keep the untargeted output
+    of their Cycles shaders and add one for EEVEE; preferring the active one read the Cycles shaders.
+    """
+    out = tree.get_output_node("EEVEE")
+    return out if out is not None and out.type == kind else None
 
 
 def _link_from(socket: Any) -> tuple[Any, Any] | None:

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
-from helpers.render_scene import SCENE_PRELUDE, darkness, read_png
+from helpers.render_scene import SCENE_PRELUDE, compare, darkness, read_png
 
 pytestmark = pytest.mark.blender
 
@@ -289,34 +289,6 @@ for name in sys.argv[3].split(","):
     rows.append(render_pair(name))
 emit(rows)
 '''
-
-
-def _blur(a: np.ndarray, sigma: float) -> np.ndarray:
-    """Separable Gaussian blur, edges extended."""
-    r = int(np.ceil(3.0 * sigma))
-    k = np.exp(-0.5 * (np.arange(-r, r + 1) / sigma) ** 2)
-    k /= k.sum()
-    for axis in (0, 1):
-        pad = [(r, r) if i == axis else (0, 0) for i in range(2)]
-        p = np.pad(a, pad, mode="edge")
-        a = np.apply_along_axis(lambda v: np.convolve(v, k, mode="valid"), axis, p)
-    return a
-
-
-def compare(eevee_png: str, tam_png: str) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
-    """(mean |blurred tone difference| over EEVEE's surface, EEVEE luminance, TAM luminance, mask)."""
-    ee = read_png(eevee_png).astype(np.float64) / 255.0
-    tam = read_png(tam_png).astype(np.float64) / 255.0
-    mask = ee[..., 3] > 0.99
-    lum_ee = ee[..., :3] @ np.array([0.2126, 0.7152, 0.0722])
-    lum_tam = tam[..., :3].mean(axis=2)
-    sigma = 0.015 * ee.shape[1]
-    # Normalized convolution: the blur only mixes surface pixels.
-    m = mask.astype(np.float64)
-    wsum = np.maximum(_blur(m, sigma), 1e-6)
-    b_ee = _blur(lum_ee * m, sigma) / wsum
-    b_tam = _blur(lum_tam * m, sigma) / wsum
-    return float(np.abs(b_ee - b_tam)[mask].mean()), b_ee, b_tam, mask
 
 
 GROUPS = {

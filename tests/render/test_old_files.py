@@ -1,0 +1,110 @@
+"""Tone against EEVEE on scenes built with what files from older Blenders carry.
+
+Files saved by 2.8x often keep their materials' Cycles shaders on the untargeted Material Output (target
+All, often the active one) and add a second output for EEVEE.  EEVEE draws the EEVEE output whichever is
+active; the tone model read the active one, so such objects took the Cycles shaders' colour.  The lab
+scene: two smooth-shaded low-poly spheres under a sun straight above an orthographic camera looking
+down, each with a dark Cycles output and a white EEVEE output (left: the Cycles one targets All and is
+active; right: it targets Cycles).  Compared as test_scene_tone.py compares (blurred display luminance
+where EEVEE shows a surface), per object (each sphere has its half of the frame).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from helpers.blender import run_bpy
+from helpers.render_scene import SCENE_PRELUDE, compare
+
+pytestmark = pytest.mark.blender
+
+RES = 160
+MAX_ERROR = 0.05  # per object
+
+OLD_OUTPUTS = (
+    SCENE_PRELUDE
+    + r'''
+out = sys.argv[1]
+EEVEE = [e.identifier for e in bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items
+         if e.identifier.startswith("BLENDER_EEVEE")][0]
+setup_render(res=int(sys.argv[2]), res_y=int(sys.argv[2]) // 2, tone_from="SCENE")
+scene.render.film_transparent = True
+scene.eevee.taa_render_samples = 1
+add_camera(location=(0.0, 0.0, 6.0), ortho=5.4)
+add_sun(energy=3.0)
+
+
+def two_outputs(name, cycles_target):
+    """A dark Diffuse BSDF on the Cycles output (made active), a white Principled BSDF on EEVEE's."""
+    m = bpy.data.materials.new(name)
+    compat.use_node_tree(m)
+    nt = m.node_tree
+    nt.nodes.clear()
+    cycles = nt.nodes.new("ShaderNodeOutputMaterial")
+    cycles.target = cycles_target
+    dark = nt.nodes.new("ShaderNodeBsdfDiffuse")
+    dark.inputs["Color"].default_value = (0.03, 0.03, 0.03, 1.0)
+    nt.links.new(dark.outputs[0], cycles.inputs["Surface"])
+    eevee = nt.nodes.new("ShaderNodeOutputMaterial")
+    eevee.target = "EEVEE"
+    white = nt.nodes.new("ShaderNodeBsdfPrincipled")
+    white.inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+    nt.links.new(white.outputs[0], eevee.inputs["Surface"])
+    nt.nodes.active = cycles
+    m.diffuse_color = (0.03, 0.03, 0.03, 1.0)
+    return m, eevee
+
+
+eevee_outputs = []
+for x, target in ((-1.35, "ALL"), (1.35, "CYCLES")):
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=12, ring_count=6, radius=1.2, location=(x, 0.0, 0.0))
+    bpy.ops.object.shade_smooth()
+    ob = bpy.context.object
+    m, eevee = two_outputs(f"old_{target}", target)
+    ob.data.materials.append(m)
+    ob.tam_hatching.stroke_scale = 8.0
+    ob.tam_hatching.lod_bias = -2.0
+    eevee_outputs.append((m, eevee))
+actives = [[n.target for n in m.node_tree.nodes if getattr(n, "is_active_output", False)]
+           for m, _ in eevee_outputs]
+scene.render.engine = EEVEE
+ee = render_png(f"{out}/old_outputs_eevee.png")
+scene.render.engine = "TAM_HATCHING"
+tam = render_png(f"{out}/old_outputs_tam.png")
+# The control: the left sphere as its Cycles output draws it (EEVEE without the EEVEE output).
+m, eevee = eevee_outputs[0]
+m.node_tree.nodes.remove(eevee)
+scene.render.engine = EEVEE
+cycles_look = render_png(f"{out}/old_outputs_cycles_look.png")
+emit([ee, tam, cycles_look, actives])
+'''
+)
+
+
+def _per_half(b_ee: np.ndarray, b_tam: np.ndarray, mask: np.ndarray) -> list[float]:
+    """Mean |blurred difference| over each half of the frame's surface pixels (one object each)."""
+    half = mask.shape[1] // 2
+    errors = []
+    for cols in (slice(0, half), slice(half, None)):
+        m = np.zeros_like(mask)
+        m[:, cols] = mask[:, cols]
+        errors.append(float(np.abs(b_ee - b_tam)[m].mean()))
+    return errors
+
+
+def test_eevee_output_of_two_gives_the_tone(tmp_path, blender_user_dirs):
+    ee, tam, cycles_look, actives = run_bpy(
+        OLD_OUTPUTS, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs
+    ).result
+    assert actives[0] == ["ALL"]  # the Cycles output is the active one, as in such files
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object (All, Cycles) {errors[0]:.4f}, {errors[1]:.4f}")
+    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
+    assert max(errors) <= MAX_ERROR, errors
+    # Control: the tone of the Cycles output is far off what EEVEE shows, so reading it fails the bound.
+    _, b_cycles, _, _ = compare(cycles_look, tam)
+    control = _per_half(b_cycles, b_tam, mask)[0]
+    print(f"control: TAM against the left sphere's Cycles output {control:.4f}")
+    assert control > 4 * MAX_ERROR
