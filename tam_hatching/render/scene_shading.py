@@ -1,11 +1,13 @@
 """What a scene's materials and world give the scene tone model (scene_tone.py): albedo and world light.
 
-Materials: the active output's Surface shader, when it is a Principled BSDF (Base Color) or a Diffuse BSDF
-(Color).  The colour is a constant, an Image Texture or a Checker Texture (at UV, generated or object
-coordinates, possibly through a Mapping node without rotation), possibly through a Mix (Mix or Multiply)
-with a constant colour: then the texture is looked up per pixel, as the paper's tone modulation.  Emission
-(a Principled BSDF's constant Emission Color x Strength, or an Emission shader) adds its light.  No
-material: Blender's default grey 0.8.  Anything else: the material's viewport display colour, with a note.
+Materials: the Surface shader of the output EEVEE draws, when it is a Principled BSDF (Base Color) or a
+Diffuse BSDF (Color), or a Mix Shader of one of them with a Glossy BSDF (or nothing) by a constant factor:
+its share of the colour.  The colour is a constant, an Image Texture or a Checker Texture (at UV,
+generated or object coordinates, possibly through a Mapping node without rotation), possibly through a
+Mix (Mix or Multiply) with a constant colour: then the texture is looked up per pixel, as the paper's tone
+modulation.  Emission (a Principled BSDF's constant Emission Color x Strength, or an Emission shader) adds
+its light.  No material: Blender's default grey 0.8.  Anything else: the material's viewport display
+colour, with a note.
 
 World: a Background (or Emission) whose Color is a constant (uniform light, colour x strength) or an
 Environment Texture (its irradiance: spherical harmonics, bands 0-1, of a downsampled copy, cached per
@@ -248,6 +250,31 @@ def image_usable(img: Any) -> bool:
         return False
 
 
+# Shaders without a diffuse part: mixed with a diffuse one, the mix shows the diffuse one's share of its
+# colour (their highlights and reflections are left out of the tone).
+_NO_DIFFUSE = {"BSDF_GLOSSY", "BSDF_ANISOTROPIC"}
+_DIFFUSE = {"BSDF_PRINCIPLED", "BSDF_DIFFUSE"}
+
+
+def _diffuse_share(mix: Any) -> tuple[Any, float] | None:
+    """(the diffuse shader, its weight) of a Mix Shader, by a constant factor, of a Principled or Diffuse
+    BSDF and a shader without a diffuse part (or nothing); None for any other mix.
+    """
+    fac = mix.inputs[0]
+    if fac.is_linked or not np.isfinite(fac.default_value):
+        return None
+    f = min(max(float(fac.default_value), 0.0), 1.0)
+    diffuse: list[tuple[Any, float]] = []
+    others: list[tuple[Any, float]] = []
+    for socket, weight in ((mix.inputs[1], 1.0 - f), (mix.inputs[2], f)):
+        src = _link_from(socket)
+        if src is not None:
+            (diffuse if src[0].type in _DIFFUSE else others).append((src[0], weight))
+    if len(diffuse) != 1 or any(n.type not in _NO_DIFFUSE for n, _ in others):
+        return None
+    return diffuse[0]
+
+
 def material_albedo(mat: Any) -> Albedo:
     """What a material gives the scene tone model (see the module docs)."""
     if mat is None:
@@ -268,6 +295,11 @@ def material_albedo(mat: Any) -> Albedo:
             fallback.note = f"material '{mat.name}': emission not read, its viewport display colour is used"
             return fallback
         return Albedo((0.0, 0.0, 0.0), emission=emission)
+    weight = 1.0
+    if node.type == "MIX_SHADER":
+        share = _diffuse_share(node)
+        if share is not None:
+            node, weight = share
     socket = None
     if node.type == "BSDF_PRINCIPLED":
         socket = _input(node, "Base Color")
@@ -290,6 +322,10 @@ def material_albedo(mat: Any) -> Albedo:
             result.note = f"material '{mat.name}': emission not read (a texture?), left out"
         else:
             result.emission = emission
+    if weight != 1.0:
+        emission = _vec3(np.asarray(result.emission) * weight)
+        result = result.tinted(np.full(3, weight), np.zeros(3))
+        result.emission = emission
     return result
 
 

@@ -1,5 +1,7 @@
 """Tone against EEVEE on scenes built with what files from older Blenders carry.
 
+Two output nodes:
+
 Files saved by 2.8x often keep their materials' Cycles shaders on the untargeted Material Output (target
 All, often the active one) and add a second output for EEVEE.  EEVEE draws the EEVEE output whichever is
 active; the tone model read the active one, so such objects took the Cycles shaders' colour.  The lab
@@ -7,6 +9,12 @@ scene: two smooth-shaded low-poly spheres under a sun straight above an orthogra
 down, each with a dark Cycles output and a white EEVEE output (left: the Cycles one targets All and is
 active; right: it targets Cycles).  Compared as test_scene_tone.py compares (blurred display luminance
 where EEVEE shows a surface), per object (each sphere has its half of the frame).
+
+Mix shaders: 2.7x Cycles materials often mix a Diffuse BSDF with a Glossy BSDF by a constant factor.  The
+tone model read no mix (the viewport display colour, often white, stood in); it now takes the diffuse
+shader's share.  The glossy highlight is left out of the tone: under a sun straight above an orthographic
+camera (where the highlight faces the camera) that leaves the tone darker than EEVEE, hence a looser bound
+for that sphere.
 """
 
 from __future__ import annotations
@@ -21,8 +29,9 @@ pytestmark = pytest.mark.blender
 
 RES = 160
 MAX_ERROR = 0.05  # per object
+MAX_ERROR_GLOSSY = 0.08  # the sphere whose mix has a Glossy BSDF (its highlight is not in the tone)
 
-OLD_OUTPUTS = (
+TOP_VIEW = (
     SCENE_PRELUDE
     + r'''
 out = sys.argv[1]
@@ -33,6 +42,30 @@ scene.render.film_transparent = True
 scene.eevee.taa_render_samples = 1
 add_camera(location=(0.0, 0.0, 6.0), ortho=5.4)
 add_sun(energy=3.0)
+
+
+def low_poly_sphere(x, material):
+    """A smooth-shaded low-poly sphere, hatched finer than the comparison's blur."""
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=12, ring_count=6, radius=1.2, location=(x, 0.0, 0.0))
+    bpy.ops.object.shade_smooth()
+    ob = bpy.context.object
+    ob.data.materials.append(material)
+    ob.tam_hatching.stroke_scale = 8.0
+    ob.tam_hatching.lod_bias = -2.0
+    return ob
+
+
+def render_both(name):
+    scene.render.engine = EEVEE
+    ee = render_png(f"{out}/{name}_eevee.png")
+    scene.render.engine = "TAM_HATCHING"
+    return ee, render_png(f"{out}/{name}_tam.png")
+'''
+)
+
+OLD_OUTPUTS = (
+    TOP_VIEW
+    + r'''
 
 
 def two_outputs(name, cycles_target):
@@ -58,20 +91,12 @@ def two_outputs(name, cycles_target):
 
 eevee_outputs = []
 for x, target in ((-1.35, "ALL"), (1.35, "CYCLES")):
-    bpy.ops.mesh.primitive_uv_sphere_add(segments=12, ring_count=6, radius=1.2, location=(x, 0.0, 0.0))
-    bpy.ops.object.shade_smooth()
-    ob = bpy.context.object
     m, eevee = two_outputs(f"old_{target}", target)
-    ob.data.materials.append(m)
-    ob.tam_hatching.stroke_scale = 8.0
-    ob.tam_hatching.lod_bias = -2.0
+    low_poly_sphere(x, m)
     eevee_outputs.append((m, eevee))
 actives = [[n.target for n in m.node_tree.nodes if getattr(n, "is_active_output", False)]
            for m, _ in eevee_outputs]
-scene.render.engine = EEVEE
-ee = render_png(f"{out}/old_outputs_eevee.png")
-scene.render.engine = "TAM_HATCHING"
-tam = render_png(f"{out}/old_outputs_tam.png")
+ee, tam = render_both("old_outputs")
 # The control: the left sphere as its Cycles output draws it (EEVEE without the EEVEE output).
 m, eevee = eevee_outputs[0]
 m.node_tree.nodes.remove(eevee)
@@ -108,3 +133,51 @@ def test_eevee_output_of_two_gives_the_tone(tmp_path, blender_user_dirs):
     control = _per_half(b_cycles, b_tam, mask)[0]
     print(f"control: TAM against the left sphere's Cycles output {control:.4f}")
     assert control > 4 * MAX_ERROR
+
+
+MIX_SHADERS = (
+    TOP_VIEW
+    + r'''
+def mixed(name, second):
+    """White Diffuse BSDF mixed half and half with `second` (a shader type, or None: nothing)."""
+    m = bpy.data.materials.new(name)
+    compat.use_node_tree(m)
+    nt = m.node_tree
+    nt.nodes.clear()
+    out_node = nt.nodes.new("ShaderNodeOutputMaterial")
+    diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+    mix = nt.nodes.new("ShaderNodeMixShader")
+    mix.inputs["Fac"].default_value = 0.5
+    nt.links.new(diffuse.outputs[0], mix.inputs[1])
+    if second is not None:
+        nt.links.new(nt.nodes.new(second).outputs[0], mix.inputs[2])
+    nt.links.new(mix.outputs[0], out_node.inputs["Surface"])
+    m.diffuse_color = (1.0, 1.0, 1.0, 1.0)  # the viewport colour, which stood in for the mix
+    return m, nt, diffuse, out_node
+
+
+materials = [mixed("glossy_mix", "ShaderNodeBsdfGlossy"), mixed("half_empty", None)]
+for x, (m, *_) in zip((-1.35, 1.35), materials):
+    low_poly_sphere(x, m)
+ee, tam = render_both("mix")
+# The control: the spheres as the viewport colour (white) draws them, what the tone read before.
+for m, nt, diffuse, out_node in materials:
+    nt.links.new(diffuse.outputs[0], out_node.inputs["Surface"])
+scene.render.engine = EEVEE
+emit([ee, tam, render_png(f"{out}/mix_white_eevee.png")])
+'''
+)
+
+
+def test_mix_with_glossy_takes_the_diffuse_share(tmp_path, blender_user_dirs):
+    ee, tam, white = run_bpy(MIX_SHADERS, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs).result
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    glossy, empty = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object (Glossy mix, empty mix) {glossy:.4f}, {empty:.4f}")
+    assert glossy <= MAX_ERROR_GLOSSY and empty <= MAX_ERROR, (glossy, empty)
+    # Control: the white the tone read before is far off what EEVEE shows, so reading it fails the bound.
+    _, b_white, _, _ = compare(white, tam)
+    control = _per_half(b_white, b_tam, mask)
+    print(f"control: TAM against white diffuse spheres {control[0]:.4f}, {control[1]:.4f}")
+    assert min(control) > 2 * MAX_ERROR_GLOSSY
