@@ -204,13 +204,10 @@ def surface_output(mat: Any) -> Any:
     tree = mat.node_tree
     if tree is None:
         raise ValueError(f"material {mat.name!r} has no node tree")
-    outputs = [
-        n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputMaterial" and n.target in {"ALL", "EEVEE"}
-    ]
-    if not outputs:
+    # Blender's own choice: an output for EEVEE before one for All, whichever is active.
+    out = tree.get_output_node("EEVEE")
+    if out is None or out.bl_idname != "ShaderNodeOutputMaterial":
         raise ValueError(f"material {mat.name!r} has no Material Output for EEVEE")
-    active = [n for n in outputs if n.is_active_output] or outputs[:1]
-    out = active[0]
     if not out.inputs["Surface"].is_linked:
         raise ValueError(f"material {mat.name!r}: nothing is connected to the Surface of {out.name!r}")
     return out

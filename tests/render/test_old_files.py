@@ -15,6 +15,8 @@ tone model read no mix (the viewport display colour, often white, stood in); it 
 shader's share.  The glossy highlight is left out of the tone: under a sun straight above an orthographic
 camera (where the highlight faces the camera) that leaves the tone darker than EEVEE, hence a looser bound
 for that sphere.
+
+Hatch Materials (EEVEE) puts its group before the output EEVEE draws, by the same rule.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
-from helpers.render_scene import SCENE_PRELUDE, compare
+from helpers.render_scene import SCENE_PRELUDE, compare, tam_file
 
 pytestmark = pytest.mark.blender
 
@@ -63,9 +65,7 @@ def render_both(name):
 '''
 )
 
-OLD_OUTPUTS = (
-    TOP_VIEW
-    + r'''
+TWO_OUTPUTS = r'''
 
 
 def two_outputs(name, cycles_target):
@@ -87,8 +87,12 @@ def two_outputs(name, cycles_target):
     nt.nodes.active = cycles
     m.diffuse_color = (0.03, 0.03, 0.03, 1.0)
     return m, eevee
+'''
 
-
+OLD_OUTPUTS = (
+    TOP_VIEW
+    + TWO_OUTPUTS
+    + r"""
 eevee_outputs = []
 for x, target in ((-1.35, "ALL"), (1.35, "CYCLES")):
     m, eevee = two_outputs(f"old_{target}", target)
@@ -103,7 +107,7 @@ m.node_tree.nodes.remove(eevee)
 scene.render.engine = EEVEE
 cycles_look = render_png(f"{out}/old_outputs_cycles_look.png")
 emit([ee, tam, cycles_look, actives])
-'''
+"""
 )
 
 
@@ -181,3 +185,43 @@ def test_mix_with_glossy_takes_the_diffuse_share(tmp_path, blender_user_dirs):
     control = _per_half(b_white, b_tam, mask)
     print(f"control: TAM against white diffuse spheres {control[0]:.4f}, {control[1]:.4f}")
     assert min(control) > 2 * MAX_ERROR_GLOSSY
+
+
+HATCH_TWO_OUTPUTS = (
+    TOP_VIEW
+    + TWO_OUTPUTS
+    + r"""
+from tam_hatching import jobs
+
+tam = load_tam(sys.argv[3])
+m, eevee = two_outputs("old_ALL", "ALL")
+ob = low_poly_sphere(0.0, m)
+ob.tam_hatching.tam = tam
+cycles = next(n for n in m.node_tree.nodes if n.type == "OUTPUT_MATERIAL" and n.target == "ALL")
+cycles_source = cycles.inputs["Surface"].links[0].from_node.name
+ob.select_set(True)
+bpy.context.view_layer.objects.active = ob
+result = sorted(bpy.ops.tam.hatch_materials())
+group = [n for n in m.node_tree.nodes if n.bl_idname == "ShaderNodeGroup"]
+emit({
+    "result": result,
+    "reports": list(jobs.REPORTS),
+    "hatched": [lk.to_node.target for n in group for lk in n.outputs["Shader"].links],
+    "cycles_source": cycles.inputs["Surface"].links[0].from_node.name == cycles_source,
+})
+"""
+)
+
+
+def test_hatch_materials_hatches_the_eevee_output(tmp_path, tmp_path_factory, blender_user_dirs):
+    """Hatch Materials (EEVEE) puts its group before the output EEVEE draws, not the active one."""
+    tam = tam_file(tmp_path_factory)
+    r = run_bpy(
+        HATCH_TWO_OUTPUTS,
+        args=[str(tmp_path), str(RES), str(tam)],
+        user_dirs=blender_user_dirs,
+    ).result
+    print(r)
+    assert r["result"] == ["FINISHED"]
+    assert r["hatched"] == ["EEVEE"]  # the group feeds the EEVEE output
+    assert r["cycles_source"]  # the Cycles output keeps its shader
