@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
-from helpers.render_scene import SCENE_PRELUDE, darkness, read_png
+from helpers.render_scene import SCENE_PRELUDE, blur, blurred_pair, compare, darkness, read_png
 
 pytestmark = pytest.mark.blender
 
@@ -312,36 +312,6 @@ emit(rows)
 '''
 
 
-def _blur(a: np.ndarray, sigma: float) -> np.ndarray:
-    """Separable Gaussian blur, edges extended."""
-    r = int(np.ceil(3.0 * sigma))
-    k = np.exp(-0.5 * (np.arange(-r, r + 1) / sigma) ** 2)
-    k /= k.sum()
-    for axis in (0, 1):
-        pad = [(r, r) if i == axis else (0, 0) for i in range(2)]
-        p = np.pad(a, pad, mode="edge")
-        a = np.apply_along_axis(lambda v: np.convolve(v, k, mode="valid"), axis, p)
-    return a
-
-
-def compare(eevee_png: str, tam_png: str) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
-    """(mean |blurred tone difference| over EEVEE's surface, EEVEE luminance, TAM luminance, mask)."""
-    ee = read_png(eevee_png).astype(np.float64) / 255.0
-    tam = read_png(tam_png).astype(np.float64) / 255.0
-    mask = ee[..., 3] > 0.99
-    lum_ee = ee[..., :3] @ np.array([0.2126, 0.7152, 0.0722])
-    b_ee, b_tam = _blurred_pair(lum_ee, tam[..., :3].mean(axis=2), mask)
-    return float(np.abs(b_ee - b_tam)[mask].mean()), b_ee, b_tam, mask
-
-
-def _blurred_pair(lum_ee: np.ndarray, lum_tam: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    sigma = 0.015 * lum_ee.shape[1]
-    # Normalized convolution: the blur only mixes pixels of the mask.
-    m = mask.astype(np.float64)
-    wsum = np.maximum(_blur(m, sigma), 1e-6)
-    return _blur(lum_ee * m, sigma) / wsum, _blur(lum_tam * m, sigma) / wsum
-
-
 MAX_OBJECT_ERROR = 0.075  # the worst object: 0.060 (the sphere under the area light), then 0.045
 MIN_STROKES = 0.07  # std of the engine's luminance less its 1 px blur, on every object: 0.143 or more
 MIN_OBJECT_PIXELS = 200
@@ -361,13 +331,13 @@ def object_failures(eevee_png: str, lum_tam: np.ndarray, ids: np.ndarray) -> dic
     ee = read_png(eevee_png).astype(np.float64) / 255.0
     surface = ee[..., 3] > 0.99
     lum_ee = ee[..., :3] @ np.array([0.2126, 0.7152, 0.0722])
-    strokes = lum_tam - _blur(lum_tam, 1.0)
+    strokes = lum_tam - blur(lum_tam, 1.0)
     bad = {}
     for k in np.unique(ids[surface]):
         m = surface & (ids == k)
         if m.sum() < MIN_OBJECT_PIXELS:
             continue
-        b_ee, b_tam = _blurred_pair(lum_ee, lum_tam, m)
+        b_ee, b_tam = blurred_pair(lum_ee, lum_tam, m)
         err, std = float(np.abs(b_ee - b_tam)[m].mean()), float(strokes[m].std())
         if err > MAX_OBJECT_ERROR or std < MIN_STROKES:
             bad[int(k)] = f"tone error {err:.4f}, strokes {std:.3f}"
@@ -513,7 +483,7 @@ def test_bad_scene_input_renders_with_notes(tmp_path, blender_user_dirs):
     ids = object_ids(objects)
     for png in pngs:
         d = darkness(png)
-        strokes = d - _blur(d, 1.0)
+        strokes = d - blur(d, 1.0)
         # Each surface (sphere, floor) is hatched: neither solid black nor blank paper, nor a flat grey.
         # The frame's mean alone (0.05-0.95) passed a solid black sphere and floor, 0.66 with the paper.
         per_object = [

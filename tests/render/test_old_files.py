@@ -1,0 +1,227 @@
+"""Tone against EEVEE on scenes built with what files from older Blenders carry.
+
+Two output nodes:
+
+Files saved by 2.8x often keep their materials' Cycles shaders on the untargeted Material Output (target
+All, often the active one) and add a second output for EEVEE.  EEVEE draws the EEVEE output whichever is
+active; the tone model read the active one, so such objects took the Cycles shaders' colour.  The lab
+scene: two smooth-shaded low-poly spheres under a sun straight above an orthographic camera looking
+down, each with a dark Cycles output and a white EEVEE output (left: the Cycles one targets All and is
+active; right: it targets Cycles).  Compared as test_scene_tone.py compares (blurred display luminance
+where EEVEE shows a surface), per object (each sphere has its half of the frame).
+
+Mix shaders: 2.7x Cycles materials often mix a Diffuse BSDF with a Glossy BSDF by a constant factor.  The
+tone model read no mix (the viewport display colour, often white, stood in); it now takes the diffuse
+shader's share.  The glossy highlight is left out of the tone: under a sun straight above an orthographic
+camera (where the highlight faces the camera) that leaves the tone darker than EEVEE, hence a looser bound
+for that sphere.
+
+Hatch Materials (EEVEE) puts its group before the output EEVEE draws, by the same rule.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from helpers.blender import run_bpy
+from helpers.render_scene import SCENE_PRELUDE, compare, tam_file
+
+pytestmark = pytest.mark.blender
+
+RES = 160
+MAX_ERROR = 0.05  # per object
+MAX_ERROR_GLOSSY = 0.08  # the sphere whose mix has a Glossy BSDF (its highlight is not in the tone)
+
+TOP_VIEW = (
+    SCENE_PRELUDE
+    + r'''
+out = sys.argv[1]
+EEVEE = [e.identifier for e in bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items
+         if e.identifier.startswith("BLENDER_EEVEE")][0]
+setup_render(res=int(sys.argv[2]), res_y=int(sys.argv[2]) // 2, tone_from="SCENE")
+scene.render.film_transparent = True
+scene.eevee.taa_render_samples = 1
+add_camera(location=(0.0, 0.0, 6.0), ortho=5.4)
+add_sun(energy=3.0)
+
+
+def low_poly_sphere(x, material):
+    """A smooth-shaded low-poly sphere, hatched finer than the comparison's blur."""
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=12, ring_count=6, radius=1.2, location=(x, 0.0, 0.0))
+    bpy.ops.object.shade_smooth()
+    ob = bpy.context.object
+    ob.data.materials.append(material)
+    ob.tam_hatching.stroke_scale = 8.0
+    ob.tam_hatching.lod_bias = -2.0
+    return ob
+
+
+def render_both(name):
+    scene.render.engine = EEVEE
+    ee = render_png(f"{out}/{name}_eevee.png")
+    scene.render.engine = "TAM_HATCHING"
+    return ee, render_png(f"{out}/{name}_tam.png")
+'''
+)
+
+TWO_OUTPUTS = r'''
+
+
+def two_outputs(name, cycles_target):
+    """A dark Diffuse BSDF on the Cycles output (made active), a white Principled BSDF on EEVEE's."""
+    m = bpy.data.materials.new(name)
+    compat.use_node_tree(m)
+    nt = m.node_tree
+    nt.nodes.clear()
+    cycles = nt.nodes.new("ShaderNodeOutputMaterial")
+    cycles.target = cycles_target
+    dark = nt.nodes.new("ShaderNodeBsdfDiffuse")
+    dark.inputs["Color"].default_value = (0.03, 0.03, 0.03, 1.0)
+    nt.links.new(dark.outputs[0], cycles.inputs["Surface"])
+    eevee = nt.nodes.new("ShaderNodeOutputMaterial")
+    eevee.target = "EEVEE"
+    white = nt.nodes.new("ShaderNodeBsdfPrincipled")
+    white.inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+    nt.links.new(white.outputs[0], eevee.inputs["Surface"])
+    nt.nodes.active = cycles
+    m.diffuse_color = (0.03, 0.03, 0.03, 1.0)
+    return m, eevee
+'''
+
+OLD_OUTPUTS = (
+    TOP_VIEW
+    + TWO_OUTPUTS
+    + r"""
+eevee_outputs = []
+for x, target in ((-1.35, "ALL"), (1.35, "CYCLES")):
+    m, eevee = two_outputs(f"old_{target}", target)
+    low_poly_sphere(x, m)
+    eevee_outputs.append((m, eevee))
+actives = [[n.target for n in m.node_tree.nodes if getattr(n, "is_active_output", False)]
+           for m, _ in eevee_outputs]
+ee, tam = render_both("old_outputs")
+# The control: the left sphere as its Cycles output draws it (EEVEE without the EEVEE output).
+m, eevee = eevee_outputs[0]
+m.node_tree.nodes.remove(eevee)
+scene.render.engine = EEVEE
+cycles_look = render_png(f"{out}/old_outputs_cycles_look.png")
+emit([ee, tam, cycles_look, actives])
+"""
+)
+
+
+def _per_half(b_ee: np.ndarray, b_tam: np.ndarray, mask: np.ndarray) -> list[float]:
+    """Mean |blurred difference| over each half of the frame's surface pixels (one object each)."""
+    half = mask.shape[1] // 2
+    errors = []
+    for cols in (slice(0, half), slice(half, None)):
+        m = np.zeros_like(mask)
+        m[:, cols] = mask[:, cols]
+        errors.append(float(np.abs(b_ee - b_tam)[m].mean()))
+    return errors
+
+
+def test_eevee_output_of_two_gives_the_tone(tmp_path, blender_user_dirs):
+    ee, tam, cycles_look, actives = run_bpy(
+        OLD_OUTPUTS, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs
+    ).result
+    assert actives[0] == ["ALL"]  # the Cycles output is the active one, as in such files
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object (All, Cycles) {errors[0]:.4f}, {errors[1]:.4f}")
+    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
+    assert max(errors) <= MAX_ERROR, errors
+    # Control: the tone of the Cycles output is far off what EEVEE shows, so reading it fails the bound.
+    _, b_cycles, _, _ = compare(cycles_look, tam)
+    control = _per_half(b_cycles, b_tam, mask)[0]
+    print(f"control: TAM against the left sphere's Cycles output {control:.4f}")
+    assert control > 4 * MAX_ERROR
+
+
+MIX_SHADERS = (
+    TOP_VIEW
+    + r'''
+def mixed(name, second):
+    """White Diffuse BSDF mixed half and half with `second` (a shader type, or None: nothing)."""
+    m = bpy.data.materials.new(name)
+    compat.use_node_tree(m)
+    nt = m.node_tree
+    nt.nodes.clear()
+    out_node = nt.nodes.new("ShaderNodeOutputMaterial")
+    diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
+    diffuse.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+    mix = nt.nodes.new("ShaderNodeMixShader")
+    mix.inputs["Fac"].default_value = 0.5
+    nt.links.new(diffuse.outputs[0], mix.inputs[1])
+    if second is not None:
+        nt.links.new(nt.nodes.new(second).outputs[0], mix.inputs[2])
+    nt.links.new(mix.outputs[0], out_node.inputs["Surface"])
+    m.diffuse_color = (1.0, 1.0, 1.0, 1.0)  # the viewport colour, which stood in for the mix
+    return m, nt, diffuse, out_node
+
+
+materials = [mixed("glossy_mix", "ShaderNodeBsdfGlossy"), mixed("half_empty", None)]
+for x, (m, *_) in zip((-1.35, 1.35), materials):
+    low_poly_sphere(x, m)
+ee, tam = render_both("mix")
+# The control: the spheres as the viewport colour (white) draws them, what the tone read before.
+for m, nt, diffuse, out_node in materials:
+    nt.links.new(diffuse.outputs[0], out_node.inputs["Surface"])
+scene.render.engine = EEVEE
+emit([ee, tam, render_png(f"{out}/mix_white_eevee.png")])
+'''
+)
+
+
+def test_mix_with_glossy_takes_the_diffuse_share(tmp_path, blender_user_dirs):
+    ee, tam, white = run_bpy(MIX_SHADERS, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs).result
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    glossy, empty = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object (Glossy mix, empty mix) {glossy:.4f}, {empty:.4f}")
+    assert glossy <= MAX_ERROR_GLOSSY and empty <= MAX_ERROR, (glossy, empty)
+    # Control: the white the tone read before is far off what EEVEE shows, so reading it fails the bound.
+    _, b_white, _, _ = compare(white, tam)
+    control = _per_half(b_white, b_tam, mask)
+    print(f"control: TAM against white diffuse spheres {control[0]:.4f}, {control[1]:.4f}")
+    assert min(control) > 2 * MAX_ERROR_GLOSSY
+
+
+HATCH_TWO_OUTPUTS = (
+    TOP_VIEW
+    + TWO_OUTPUTS
+    + r"""
+from tam_hatching import jobs
+
+tam = load_tam(sys.argv[3])
+m, eevee = two_outputs("old_ALL", "ALL")
+ob = low_poly_sphere(0.0, m)
+ob.tam_hatching.tam = tam
+cycles = next(n for n in m.node_tree.nodes if n.type == "OUTPUT_MATERIAL" and n.target == "ALL")
+cycles_source = cycles.inputs["Surface"].links[0].from_node.name
+ob.select_set(True)
+bpy.context.view_layer.objects.active = ob
+result = sorted(bpy.ops.tam.hatch_materials())
+group = [n for n in m.node_tree.nodes if n.bl_idname == "ShaderNodeGroup"]
+emit({
+    "result": result,
+    "reports": list(jobs.REPORTS),
+    "hatched": [lk.to_node.target for n in group for lk in n.outputs["Shader"].links],
+    "cycles_source": cycles.inputs["Surface"].links[0].from_node.name == cycles_source,
+})
+"""
+)
+
+
+def test_hatch_materials_hatches_the_eevee_output(tmp_path, tmp_path_factory, blender_user_dirs):
+    """Hatch Materials (EEVEE) puts its group before the output EEVEE draws, not the active one."""
+    tam = tam_file(tmp_path_factory)
+    r = run_bpy(
+        HATCH_TWO_OUTPUTS,
+        args=[str(tmp_path), str(RES), str(tam)],
+        user_dirs=blender_user_dirs,
+    ).result
+    print(r)
+    assert r["result"] == ["FINISHED"]
+    assert r["hatched"] == ["EEVEE"]  # the group feeds the EEVEE output
+    assert r["cycles_source"]  # the Cycles output keeps its shader
