@@ -6,13 +6,17 @@ What it computes, per pixel, as the TAM engine's GLSL does (``glsl/hatch_frag.gl
    transform (a curve measured by Blender's colour management, ``view_curve``) to display values, Rec. 709
    luminance I; darkness d = 1 - I ** gamma, then contrast about 0.5 and offset, clamped.
 2. Level of detail without derivatives: texels of the finest level per pixel
-   rho = footprint * depth * density * stroke scale * size0 / max(|N.V|, 0.1), where footprint (world units
-   per pixel at depth 1, or per pixel for orthographic cameras) comes from drivers on the scene's camera
+   rho = footprint * depth * density * stroke scale * size0 / min(4 max(|N.V|, 0.1), 1) (the engine's
+   anisotropic level of detail: the footprint's short axis up to a foreshortening of 4), where footprint
+   (world units per pixel at depth 1, or per pixel for orthographic cameras) comes from drivers on the
+   scene's camera
    and resolution, depth is Camera Data's View Z Depth, and density (UV units per object unit, an object
    custom property, divided by the object's mean scale) is computed by ``eevee_materials``. Levels blend as
    hat functions of log2(rho) around log2(size0 / size_l), as the GLSL's two-level blend.  Stroke space
    starts at the engine's per-object tile offset (an object custom property, ``TILE_PROP``, from *Break
    Repetition* and *Tile Seed*); the engine's UV-island offsets and patches are not built here.
+   Beyond the levels' range the TAM is read at octaves st x 2^k, two blended, as the engine's infinite
+   zoom (hatch_frag.glsl).
 3. The TAM: per level an atlas of all tone slices (``tam_images``); a float curve per level maps darkness to
    the slice position (slice centres exactly at their measured tones, paper at darkness 0), the two
    neighbouring slices are read and blended, and the two levels' results are blended.
@@ -52,6 +56,7 @@ FORMAT = 1
 EEVEE_ENGINE = compat.EEVEE_ENGINE
 GROUP_PREFIX = "TAM Hatching"
 MIN_COS = 0.1  # foreshortening cap of the level of detail (silhouettes)
+MAX_ANISO = 4.0  # as hatch_frag.glsl's: foreshortening up to this is read at the footprint's short axis
 OCTAVE_WRAP = 256.0  # tiles, as hatch_frag.glsl's
 
 INPUTS = (
@@ -361,7 +366,13 @@ def build(
     )
     rho = b.math("MULTIPLY", b.math("MULTIPLY", foot.outputs[0], depth), dens.outputs["Fac"])
     rho = b.math("MULTIPLY", b.math("DIVIDE", rho, mean_scale), gin.outputs["Stroke Scale"])
-    rho = b.math("DIVIDE", b.math("MULTIPLY", rho, float(size0)), cos)
+    # As the engine's anisotropic level of detail (hatch_frag.glsl): the footprint's long axis over its
+    # anisotropy, capped at MAX_ANISO, i.e. the short axis until the surface is foreshortened past it.
+    rho = b.math(
+        "DIVIDE",
+        b.math("MULTIPLY", rho, float(size0)),
+        b.math("MINIMUM", b.math("MULTIPLY", cos, MAX_ANISO), 1.0),
+    )
     lod = b.math("ADD", b.math("LOGARITHM", b.math("MAXIMUM", rho, 1e-12), 2.0), gin.outputs["Level Bias"])
     centres = [math.log2(size0 / a.size) for a in atlases]
 
@@ -374,7 +385,7 @@ def build(
     k0 = b.math("SUBTRACT", b.math("FLOOR", near), b.math("FLOOR", far))
     w1 = b.math("ADD", b.math("FRACT", near), b.math("FRACT", far))
     k1 = b.math("ADD", k0, b.math("SUBTRACT", b.math("SIGN", near), b.math("SIGN", far)))
-    base = b.vmath("ADD", st, tile.outputs["Vector"])
+    base = st
     # Wrapped before scaling as the engine's octave_st (float precision at fine octaves; the tile repeats,
     # so k = 0 reads the same), and offset by the same function of k.
     centred = b.vmath("ADD", b.vmath("SCALE", base, scale=1 / OCTAVE_WRAP), (0.5, 0.5, 0.0))
@@ -387,8 +398,25 @@ def build(
         offset = b.vmath(
             "SCALE", b.vmath("FRACTION", b.vmath("SCALE", (0.7548777, 0.5698403, 0.0), scale=k)), scale=16.0
         )
-        t = b.vmath("FRACTION", b.vmath("MULTIPLY_ADD", wrapped, b.xyz(s, s, s), offset))
-        return t, b.math("ADD", lod, k), b.math("SUBTRACT", 1.0, b.math("POWER", one_minus, share))
+        # The object's tile offset after the scaling, as the engine adds it (levels_at).
+        t = b.vmath("MULTIPLY_ADD", wrapped, b.xyz(s, s, s), b.vmath("ADD", offset, tile.outputs["Vector"]))
+        # Beyond the range each octave reads one level, the finest or the coarsest, as the engine's.
+        lod_k = b.math("ADD", lod, k)
+        pinned = b.math(
+            "ADD",
+            lod_k,
+            b.math("MULTIPLY", b.math("SIGN", near), b.math("MINIMUM", b.math("SUBTRACT", 0.0, lod_k), 0.0)),
+        )
+        pinned = b.math(
+            "ADD",
+            pinned,
+            b.math(
+                "MULTIPLY",
+                b.math("SIGN", far),
+                b.math("MAXIMUM", b.math("SUBTRACT", centres[-1], pinned), 0.0),
+            ),
+        )
+        return b.vmath("FRACTION", t), pinned, b.math("SUBTRACT", 1.0, b.math("POWER", one_minus, share))
 
     # 4. The TAM, level by level, for each octave.
     refl = None
