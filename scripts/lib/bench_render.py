@@ -4,7 +4,8 @@ What users render: the demo scene (Suzanne box-projected, the globe with its mod
 shadows, a fill light; lines on) at 640x480 with each scheme, and with Suzanne at about 250k triangles,
 per frame in one process; then farm mode, whole processes rendering one frame; each against Workbench
 and EEVEE on the same scene, interleaved. Then GPU texture memory per scheme against the paper's figures,
-and the viewport's cost per redraw (Rendered mode and the Solid-mode preview) without pixel read-back.
+and the viewport's cost per redraw (Rendered mode and the Solid-mode preview) without pixel read-back;
+last, frame time against the number of objects (``scripts/bench render objects`` runs only that).
 """
 
 from __future__ import annotations
@@ -231,11 +232,80 @@ def _eevee_group_figures(bpy, scene, suzanne) -> None:
     )
 
 
+OBJECT_COUNTS = (10, 300, 2000)
+OBJECT_REPEATS = 3
+
+
+def _cubes_scene(bpy, count: int):
+    """The current scene emptied and filled with ``count`` linked-duplicate cubes (one mesh) in a grid,
+    one sun and a camera that frames them all, 960x540.
+    """
+    scene = bpy.context.scene
+    for ob in list(bpy.data.objects):
+        bpy.data.objects.remove(ob)
+    scene.render.engine = "TAM_HATCHING"
+    scene.render.resolution_x, scene.render.resolution_y = 960, 540
+    scene.render.resolution_percentage = 100
+    scene.view_settings.view_transform = "Standard"
+    mesh = bpy.data.meshes.get("bench cube")
+    if mesh is None:
+        import bmesh
+
+        mesh = bpy.data.meshes.new("bench cube")
+        bm = bmesh.new()
+        bmesh.ops.create_cube(bm, size=1.0)
+        bm.to_mesh(mesh)
+        bm.free()
+    cols = max(round((count * 16 / 9) ** 0.5), 1)
+    rows = -(-count // cols)
+    for i in range(count):
+        ob = bpy.data.objects.new(f"cube {i}", mesh)
+        r, c = divmod(i, cols)
+        ob.location = (1.6 * (c - (cols - 1) / 2), 1.6 * (r - (rows - 1) / 2), 0.0)
+        ob.rotation_euler = (0.3 * (i % 7), 0.2 * (i % 5), 0.1 * (i % 11))
+        scene.collection.objects.link(ob)
+    sun = bpy.data.objects.new("sun", bpy.data.lights.new("sun", "SUN"))
+    sun.rotation_euler = (0.6, 0.3, 0.8)
+    scene.collection.objects.link(sun)
+    cam_data = bpy.data.cameras.new("camera")
+    cam_data.type = "ORTHO"
+    cam_data.ortho_scale = 1.6 * max(cols, rows * 16 / 9) + 2.0
+    cam = bpy.data.objects.new("camera", cam_data)
+    cam.location = (0.0, 0.0, 20.0)
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    return scene
+
+
+def _object_counts(bpy) -> None:
+    """Frame time against the number of objects: linked-duplicate cubes, TAM beside Workbench in this
+    process, interleaved; medians of OBJECT_REPEATS frames after a warm-up.
+    """
+    print(f"\nObjects: linked-duplicate cubes, one sun, 960x540; seconds, median of {OBJECT_REPEATS} frames")
+    print(f"{'cubes':>8s}{'TAM':>8s}{'Workbench':>11s}{'TAM/WB':>8s}")
+    engines = (("TAM", "TAM_HATCHING"), ("Workbench", "BLENDER_WORKBENCH"))
+    for count in OBJECT_COUNTS:
+        scene = _cubes_scene(bpy, count)
+        times: dict[str, list[float]] = {name: [] for name, _e in engines}
+        for _name, engine in engines:
+            _frame_seconds(bpy, scene, engine, 1)  # warm-up
+        for i in range(OBJECT_REPEATS):
+            for name, engine in engines if i % 2 == 0 else engines[::-1]:
+                times[name].append(_frame_seconds(bpy, scene, engine, 1)[0])
+        tam, wb = (statistics.median(times[name]) for name, _e in engines)
+        print(f"{count:8d}{tam:8.3f}{wb:11.3f}{tam / wb:8.2f}", flush=True)
+    print("goal: TAM at most 0.6x Workbench at 2,000 objects")
+
+
 def main() -> int:
     import bpy
 
     enable_addon()
     from tam_hatching import demo_scene
+
+    if sys.argv[1:] == ["objects"]:
+        _object_counts(bpy)
+        return 0
 
     print(
         f"machine: {platform.machine()}, {os.cpu_count()} cores; GPU: Blender's OpenGL context "
@@ -310,6 +380,7 @@ def main() -> int:
 
     _viewport_figures(bpy, scene, suzanne)
     _eevee_group_figures(bpy, scene, suzanne)
+    _object_counts(bpy)
     return 0
 
 

@@ -28,6 +28,9 @@ class Drawer:
         self.batches: dict[Any, tuple[Any, Any]] = {}  # key -> (arrays, batch)
         self.keep_targets = between_frames
         self.shadow_drawn: tuple[Any, Any] | None = None  # (shadow_key, colour target) of the kept atlas
+        # ObjectData buffers by their packing arguments: those of the last draw_items, and this one's.
+        self.object_ubos: dict[Any, Any] = {}
+        self.object_ubos_used: dict[Any, Any] = {}
 
     def batch_key(self, item: DrawItem) -> Any:
         return item.arrays.digest() if self.keep_targets else item.key
@@ -40,6 +43,12 @@ class Drawer:
         b = mesh_batches.make_batch(item.arrays)
         self.batches[key] = (item.arrays, b)
         return b
+
+    def clear(self) -> None:
+        """Drop the GPU resources kept for the next draw (batches, object buffers)."""
+        self.batches.clear()
+        self.object_ubos.clear()
+        self.object_ubos_used.clear()
 
     def prune(self, keys: set) -> None:
         for k in list(self.batches):
@@ -153,6 +162,7 @@ class Drawer:
         white = gpu_textures.white_texture()
         curve_tex = gpu_textures.display_curve_texture(curve or cached_standard_curve())
         draws = [(it, *self._object_data(it, white)) for it in items if it.drawn]
+        self.object_ubos, self.object_ubos_used = self.object_ubos_used, {}
         gpu.state.depth_test_set("LESS_EQUAL")
         gpu.state.depth_mask_set(True)
         prepass = shaders.get_prepass_shader()
@@ -166,6 +176,7 @@ class Drawer:
                     self._draw_slots(it, prepass, white, opaque=True, depth_only=True)
         finally:
             gpu.state.color_mask_set(True, True, True, True)
+        bound = None
         for it, obj_ubo, tex, mod, alpha_images, opaque in draws:
             sh = shaders.get_hatch_shader(
                 it.scheme,
@@ -174,12 +185,15 @@ class Drawer:
                 modulation=it.modulation_strength > 0.0,
                 opaque=opaque,
             )
-            sh.bind()
-            sh.uniform_block("scene", ubo)
-            tex.bind(sh)
-            sh.uniform_sampler("shadow_map", shadow_tex if shadow_tex is not None else white)
-            sh.uniform_sampler("display_curve", curve_tex)
-            sh.uniform_sampler("modulation_image", mod)
+            # Objects in a row with the same shader and textures (instances, kitbashed parts) bind once.
+            if bound is None or bound[0] is not sh or bound[1] is not tex or bound[2] is not mod:
+                sh.bind()
+                sh.uniform_block("scene", ubo)
+                tex.bind(sh)
+                sh.uniform_sampler("shadow_map", shadow_tex if shadow_tex is not None else white)
+                sh.uniform_sampler("display_curve", curve_tex)
+                sh.uniform_sampler("modulation_image", mod)
+                bound = (sh, tex, mod)
             sh.uniform_block("obj", obj_ubo)
             self._draw_slots(it, sh, white, alpha_images=alpha_images, opaque=opaque)
         gpu.state.face_culling_set("NONE")
@@ -191,8 +205,6 @@ class Drawer:
         """(ObjectData uniform buffer, TAM textures, modulation or albedo texture, whether a drawn slot
         reads an alpha image, whether the drawn slots cut nothing) of an item.
         """
-        import gpu
-
         tex = gpu_textures.get_textures(it.tam, it.scheme, it.layout, it.threshold_seed)
         alpha_images = any(sf.alpha.src is not None for sf in it.slot_surfaces if sf.draw)
         # Without a discard in the shader llvmpipe tests and writes depth before shading (about 5 % of
@@ -217,7 +229,7 @@ class Drawer:
             it.lod_bias + math.log2(self.scale),
             1.0 if tex.is_color else 0.0,
         )
-        data = shaders.pack_object_data(
+        obj_ubo = self._object_ubo(
             it.matrix,
             it.uv_xform,
             it.tone_params,
@@ -238,8 +250,21 @@ class Drawer:
             tile_vary=it.tile_vary,
             edge_tones=tex.edge_tones,
         )
-        obj_ubo = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
         return obj_ubo, tex, mod, alpha_images, opaque
+
+    def _object_ubo(self, *args: Any, **kwargs: Any) -> Any:
+        """The ObjectData uniform buffer of ``shaders.pack_object_data(*args, **kwargs)``: the one kept
+        from the last draw when the arguments are the same (a still object costs no packing or upload).
+        """
+        import gpu
+
+        key = (tuple(kwargs), *map(_hashable, args), *map(_hashable, kwargs.values()))
+        hit = self.object_ubos.get(key)
+        if hit is None:
+            data = shaders.pack_object_data(*args, **kwargs)
+            hit = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
+        self.object_ubos_used[key] = hit
+        return hit
 
     # Pixels drawn per output pixel of stroke or line width: supersampling (at N x N the resolution a
     # pixel covers 1/N the texels, and one level coarser per doubling keeps strokes their size in the
@@ -314,6 +339,23 @@ class Drawer:
         gpu.state.blend_set("NONE")
         gpu.state.depth_test_set("NONE")
         return len(seg) // 2
+
+
+def _hashable(value: Any) -> Any:
+    """A hashable stand-in for a value (numbers, strings, None, arrays, matrices, nested sequences), equal
+    only for values that pack to the same floats (numbers by their exact bits, so -0.0 is not 0.0).
+    """
+    if value is None or isinstance(value, bool | int | str):
+        return value
+    if isinstance(value, float):
+        return value.hex()
+    try:
+        a = np.asarray(value)  # arrays, matrices, sequences of numbers
+    except ValueError:  # ragged: (flag, array, array)
+        a = None
+    if a is None or a.dtype.kind not in "biuf":
+        return tuple(_hashable(v) for v in value)
+    return (a.dtype.str, a.shape, a.tobytes())
 
 
 def _image_texture(image: Any) -> Any | None:

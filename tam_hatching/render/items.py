@@ -9,6 +9,7 @@ import zlib
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from functools import cache as cache_call
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -69,6 +70,7 @@ def _scheme_for(tam: Tam, scheme: str, layout: str) -> tuple[str, str]:
     return scheme, layout
 
 
+@lru_cache(maxsize=1 << 16)  # a generator per object and frame cost a tenth of a frame of 2,000 cubes
 def tile_vary(name: str, on: bool, seed: int) -> tuple[float, float, float, float]:
     """The shader's repetition breaking for an object (ObjectData.tile_vary): off, or on with a tile
     offset and a patch seed drawn from its name and seed (crc32: the same in every process).
@@ -271,12 +273,14 @@ def cached_arrays(
 
 
 def world_bounds(items: Iterable[DrawItem]) -> tuple[np.ndarray, np.ndarray] | None:
-    lo, hi = None, None
-    for it in items:
-        a, b = it.arrays.bounds()
-        corners = np.array([[x, y, z, 1.0] for x in (a[0], b[0]) for y in (a[1], b[1]) for z in (a[2], b[2])])
-        w = corners @ np.asarray(it.matrix).T
-        w = w[:, :3]
-        lo = w.min(axis=0) if lo is None else np.minimum(lo, w.min(axis=0))
-        hi = w.max(axis=0) if hi is None else np.maximum(hi, w.max(axis=0))
-    return None if lo is None else (lo, hi)
+    items = list(items)
+    if not items:
+        return None
+    boxes = np.array([it.arrays.bounds() for it in items])  # (n, 2, 3): lo, hi
+    # The 8 corners of each box, (n, 8, 4), in the order x, then y, then z.
+    pick = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)])
+    corners = np.ones((len(items), 8, 4))
+    corners[..., :3] = boxes[:, pick, np.arange(3)]
+    mats = np.array([np.asarray(it.matrix) for it in items])
+    w = (corners @ mats.transpose(0, 2, 1))[..., :3]
+    return w.min(axis=(0, 1)), w.max(axis=(0, 1))

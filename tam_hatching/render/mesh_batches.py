@@ -141,9 +141,14 @@ class MeshArrays:
         return cached
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        if len(self.positions) == 0:
-            return np.zeros(3), np.zeros(3)
-        return self.positions.min(axis=0), self.positions.max(axis=0)
+        cached: tuple[np.ndarray, np.ndarray] | None = getattr(self, "_bounds", None)
+        if cached is None:
+            if len(self.positions) == 0:
+                cached = np.zeros(3), np.zeros(3)
+            else:
+                cached = self.positions.min(axis=0), self.positions.max(axis=0)
+            self._bounds = cached  # arrays are not edited once made (as digest assumes)
+        return cached
 
 
 def _empty() -> MeshArrays:

@@ -58,7 +58,7 @@ class ViewState:
             if off is not None:
                 off.free()
         self.offscreen = self.shown = self.quad = None
-        self.drawer.batches.clear()
+        self.drawer.clear()
 
 
 def _state(engine: Any) -> ViewState:

@@ -1,0 +1,94 @@
+"""Many objects drawn with what the drawer shares between them never change pixels.
+
+Objects in a row that share a shader and textures bind them once, and an object's ObjectData buffer is
+kept from one draw to the next while its packing arguments stay the same.  Linked-duplicate cubes in a
+grid (runs of each scheme, some with their own tone curve, each its own tile offset) under an orthographic
+camera, no shadows: each cube's pixels in the frame of all of them must equal its pixels in a frame of it
+alone (drawn with nothing to share); and a frame drawn after some cubes moved and one changed its tone,
+with the buffers of the frame before kept, must equal the same frame drawn with nothing kept.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from helpers.blender import run_bpy
+from helpers.render_scene import SCENE_PRELUDE, tam_file
+
+pytestmark = pytest.mark.blender
+
+SCENE = (
+    SCENE_PRELUDE
+    + r"""
+tam_path = sys.argv[1]
+setup_render(res=384, res_y=216)
+tam = load_tam(tam_path, "many")
+bpy.ops.mesh.primitive_cube_add(size=1.0)
+mesh = bpy.context.object.data
+bpy.data.objects.remove(bpy.context.object)
+cols, rows = 12, 6
+cubes = []
+for i in range(cols * rows):
+    ob = bpy.data.objects.new(f"cube {i}", mesh)  # linked duplicates: one mesh
+    r, c = divmod(i, cols)
+    ob.location = (2.0 * (c - (cols - 1) / 2), 2.0 * (r - (rows - 1) / 2), 0.0)  # apart: sqrt(3) wide
+    ob.rotation_euler = (0.3 * (i % 7), 0.2 * (i % 5), 0.1 * (i % 11))
+    ob.tam_hatching.tam = tam
+    ob.tam_hatching.scheme = ("VOLUME", "THRESHOLD", "BLEND6")[(i // 5) % 3]  # runs of five alike
+    if i % 4 == 0:
+        ob.tam_hatching.tone_gamma = 1.6
+    scene.collection.objects.link(ob)
+    cubes.append(ob)
+add_camera(location=(0.0, 0.0, 20.0), ortho=2.0 * cols + 1.0)
+aim_sun(add_sun(), (0.4, 0.3, -1.0))
+render_png(bpy.app.tempdir + "warm.png")  # a GPU context, shaders compiled
+
+
+def frame():
+    return pipeline.render_image(bpy.context.evaluated_depsgraph_get())
+
+
+paper = np.array([*scene.tam_hatching.paper_color, 1.0], np.float32)
+full = frame()
+solo_checks = []
+for k in (0, 4, 5, 9, 10, 14, 15, 33, 71):  # both sides of scheme changes, own tone curves
+    for ob in cubes:
+        ob.hide_viewport = ob is not cubes[k]
+    alone = frame()
+    mask = np.any(alone != paper, axis=-1)
+    solo_checks.append([k, int(mask.sum()), int((full[mask] != alone[mask]).any(axis=-1).sum())])
+for ob in cubes:
+    ob.hide_viewport = False
+again = frame()  # every buffer kept from a frame of all of them
+
+for ob in cubes[::6]:
+    ob.location.z += 0.5
+    ob.rotation_euler.z += 0.4
+cubes[7].tam_hatching.tone_contrast = 0.4
+kept = frame()
+kept_buffers = len(pipeline._RENDER_DRAWER.object_ubos)
+pipeline._RENDER_DRAWER.clear()
+fresh = frame()
+emit({
+    "solo": solo_checks,
+    "again_vs_full": int((again != full).any(axis=-1).sum()),
+    "kept_vs_fresh": int((kept != fresh).any(axis=-1).sum()),
+    "changed_vs_first": int((kept != full).any(axis=-1).sum()),
+    "inked": int(np.any(full != paper, axis=-1).sum()),
+    "kept_buffers": kept_buffers,
+})
+"""
+)
+
+
+def test_shared_binds_and_kept_buffers_draw_every_object_as_alone(tmp_path_factory, blender_user_dirs):
+    tam = tam_file(tmp_path_factory)
+    r = run_bpy(SCENE, args=[str(tam)], user_dirs=blender_user_dirs).result
+    assert r["inked"] > 2000  # the cubes are drawn
+    for k, area, wrong in r["solo"]:
+        assert area > 50, f"cube {k} alone covers {area} pixels"
+        assert wrong == 0, f"cube {k}: {wrong} of its {area} pixels differ from the frame of it alone"
+    assert r["again_vs_full"] == 0
+    assert r["changed_vs_first"] > 100  # the moves and the tone change show
+    assert r["kept_buffers"] == 72  # one per cube, all kept for the next frame
+    assert r["kept_vs_fresh"] == 0
