@@ -10,5 +10,10 @@ vec4 clip_position(vec4 world)
 
 vec4 world_position()
 {
+#ifdef INSTANCED
+  /* The instanced prepass (shaders.get_prepass_shader): the same matrices, packed alike. */
+  return inst.model[gpu_InstanceIndex] * vec4(pos, 1.0);
+#else
   return obj.model * vec4(pos, 1.0);
+#endif
 }

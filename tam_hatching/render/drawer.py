@@ -170,10 +170,16 @@ class Drawer:
         try:
             prepass.bind()
             prepass.uniform_block("scene", ubo)
+            instanced: dict[Any, list[tuple[DrawItem, Any]]] = {}
             for it, obj_ubo, _tex, _mod, _alpha_images, opaque in draws:
                 if opaque:
+                    group = self._instance_group(it)
+                    if group is not None:
+                        instanced.setdefault(group, []).append((it, obj_ubo))
+                        continue
                     prepass.uniform_block("obj", obj_ubo)
                     self._draw_slots(it, prepass, white, opaque=True, depth_only=True)
+            self._draw_instanced_prepass(instanced, ubo, prepass, white)
         finally:
             gpu.state.color_mask_set(True, True, True, True)
         bound = None
@@ -200,6 +206,52 @@ class Drawer:
         gpu.state.front_facing_set(False)
         gpu.state.depth_test_set("NONE")
         gpu.state.depth_mask_set(False)
+
+    def _instance_group(self, it: DrawItem) -> tuple | None:
+        """What an opaque item shares with the others the depth prepass can draw in one instanced call:
+        its mesh, its handedness and its one drawn range's culling; None when its drawn triangles are
+        not the whole mesh in one range (only whole batches draw instanced).
+        """
+        ranges = [(sf.cull, first, count) for sf, first, count in it.draw_ranges() if sf.draw]
+        if len(ranges) != 1 or ranges[0][1] != 0 or ranges[0][2] != it.arrays.indices.size:
+            return None
+        return (self.batch_key(it), it.matrix.to_3x3().determinant() < 0.0, ranges[0][0])
+
+    def _draw_instanced_prepass(
+        self, groups: dict[Any, list[tuple[DrawItem, Any]]], ubo: Any, prepass: Any, white: Any
+    ) -> None:
+        """The depth prepass of (item, ObjectData buffer) pairs grouped by ``_instance_group``: one draw
+        per mesh and up to shaders.INSTANCES objects (their model matrices in one uniform buffer), an
+        object alone as the others.  The order does not matter here: the depth a LESS_EQUAL pass leaves
+        is the nearest whatever the order.
+        """
+        import gpu
+
+        sh = None
+        kept = []
+        for (_key, flipped, cull), members in groups.items():
+            if len(members) == 1:
+                it, obj_ubo = members[0]
+                prepass.bind()
+                prepass.uniform_block("scene", ubo)
+                prepass.uniform_block("obj", obj_ubo)
+                self._draw_slots(it, prepass, white, opaque=True, depth_only=True)
+                continue
+            if sh is None:
+                sh = shaders.get_prepass_shader(instanced=True)
+            sh.bind()
+            sh.uniform_block("scene", ubo)
+            batch = self.batch(members[0][0])
+            gpu.state.front_facing_set(flipped)
+            gpu.state.face_culling_set("BACK" if cull else "NONE")
+            for start in range(0, len(members), shaders.INSTANCES):
+                chunk = members[start : start + shaders.INSTANCES]
+                data = np.zeros((shaders.INSTANCES, 16), np.float32)
+                data[: len(chunk)] = [shaders.model_cols(it.matrix) for it, _ubo in chunk]
+                # Referenced until the pass is done: the binding does not keep the buffer alive.
+                kept.append(gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data)))
+                sh.uniform_block("inst", kept[-1])
+                batch.draw_instanced(sh, instance_count=len(chunk))
 
     def _object_data(self, it: DrawItem, white: Any) -> tuple[Any, Any, Any, bool, bool]:
         """(ObjectData uniform buffer, TAM textures, modulation or albedo texture, whether a drawn slot

@@ -354,27 +354,43 @@ def get_hatch_shader(
     return sh
 
 
-_PREPASS_SHADER: list[Any] = []
+_PREPASS_SHADERS: dict[bool, Any] = {}
+INSTANCES = 256  # model matrices per instanced prepass draw: 16 KB, the least uniform block GL promises
 
 
-def get_prepass_shader() -> Any:
+def model_cols(model: Any) -> np.ndarray:
+    """An object's model matrix as pack_object_data packs it into ObjectData.model (16 float32)."""
+    return _mat_cols(np.asarray([list(r) for r in model], dtype=np.float64))
+
+
+def get_prepass_shader(instanced: bool = False) -> Any:
     """Depth prepass of the hatch pass: the hatch shaders' vertex positions (lib_position.glsl), no colour.
     With the depth buffer already final, the hatch pass shades each pixel's front surface only (early
-    depth test), not every surface behind it drawn before it.
+    depth test), not every surface behind it drawn before it.  ``instanced``: the variant that draws up
+    to INSTANCES objects of one mesh at once, their model matrices in the InstanceData block ``inst``.
     """
-    if not _PREPASS_SHADER:
+    sh = _PREPASS_SHADERS.get(instanced)
+    if sh is None:
         import gpu
 
         info = gpu.types.GPUShaderCreateInfo()
-        info.typedef_source(_scene_typedef())
+        if instanced:
+            info.define("INSTANCED")
+            info.typedef_source(
+                _scene_typedef() + f"\nstruct InstanceData {{\n  mat4 model[{INSTANCES}];\n}};\n"
+            )
+            info.uniform_buf(1, "InstanceData", "inst")
+        else:
+            info.typedef_source(_scene_typedef())
+            info.uniform_buf(1, "ObjectData", "obj")
         info.uniform_buf(0, "SceneData", "scene")
-        info.uniform_buf(1, "ObjectData", "obj")
         info.vertex_in(0, "VEC3", "pos")
         info.fragment_out(0, "VEC4", "frag_color")
         info.vertex_source(glsl("lib_position.glsl") + "\n" + glsl("prepass_vert.glsl"))
         info.fragment_source(glsl("prepass_frag.glsl"))
-        _PREPASS_SHADER.append(_compile(info, "depth prepass"))
-    return _PREPASS_SHADER[0]
+        what = "instanced depth prepass" if instanced else "depth prepass"
+        sh = _PREPASS_SHADERS[instanced] = _compile(info, what)
+    return sh
 
 
 _LINEAR_PASS_SHADER: list[Any] = []

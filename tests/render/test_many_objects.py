@@ -1,11 +1,13 @@
 """Many objects drawn with what the drawer shares between them never change pixels.
 
-Objects in a row that share a shader and textures bind them once, and an object's ObjectData buffer is
-kept from one draw to the next while its packing arguments stay the same.  Linked-duplicate cubes in a
-grid (runs of each scheme, some with their own tone curve, each its own tile offset) under an orthographic
-camera, no shadows: each cube's pixels in the frame of all of them must equal its pixels in a frame of it
-alone (drawn with nothing to share); and a frame drawn after some cubes moved and one changed its tone,
-with the buffers of the frame before kept, must equal the same frame drawn with nothing kept.
+Objects in a row that share a shader and textures bind them once, an object's ObjectData buffer is
+kept from one draw to the next while its packing arguments stay the same, and the depth prepass draws
+the objects of one mesh in instanced calls (an object alone is drawn by itself).  Linked-duplicate
+cubes in a grid (runs of each scheme, some with their own tone curve, each its own tile offset) under
+an orthographic camera, no shadows: each cube's pixels in the frame of all of them must equal its
+pixels in a frame of it alone (drawn with nothing to share); and a frame drawn after some cubes moved
+and one changed its tone, with the buffers of the frame before kept, must equal the same frame drawn
+with nothing kept.
 """
 
 from __future__ import annotations
