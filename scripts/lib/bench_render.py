@@ -339,6 +339,15 @@ def main() -> int:
         sub.levels = sub.render_levels = 4
         _per_frame(bpy, scene, "demo, Suzanne 248k tris (252k in all)")
         sub.levels = sub.render_levels = 2
+        scene.tam_hatching.stroke_size = "WORLD"
+        _per_frame(bpy, scene, "demo, World stroke size (no octaves)")
+        scene.tam_hatching.stroke_size = "RELATIVE"
+        ground = [o for o in objects if o.name in ("Floor", "Backdrop")]
+        for o in ground:
+            o.hide_render = True
+        _per_frame(bpy, scene, "demo without floor and backdrop")
+        for o in ground:
+            o.hide_render = False
         print("goal: TAM at most 0.5x Workbench per frame on the demo")
 
         print(
