@@ -11,6 +11,9 @@ void main()
   v_tuv = tuv;
   v_slot = slot;
   v_island = island;
+  v_lap0 = lap0;
+  v_lap1 = lap1;
+  v_lap2 = lap2;
   gl_Position = clip_position(wp);
 
   /* Gouraud tone: light at the vertex with the normal turned toward the viewer (open meshes). */

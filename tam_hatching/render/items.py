@@ -176,7 +176,10 @@ def make_item(
         lod_bias=s.lod_bias,
         modulation_image=s.modulation_image,
         modulation_strength=s.modulation_strength if s.modulation_image is not None else 0.0,
-        tile_vary=tile_vary(getattr(obj, "original", obj).name, s.tile_variation, s.tile_seed),
+        # Lapped patches break the repetition themselves (each at its own offset): no tile patches within.
+        tile_vary=tile_vary(
+            getattr(obj, "original", obj).name, s.tile_variation and arrays.lapped is None, s.tile_seed
+        ),
         shading=shading if shading is not None else object_shading(obj, s),
         slot_surfaces=slots,
     )

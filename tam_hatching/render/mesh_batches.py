@@ -6,7 +6,8 @@ modulation image or of the material's base-colour image), ``slot`` (the material
 albedo) and ``tuv`` (the UV map the materials' alpha images read).  Triangles are sorted by material slot
 (``slot_groups``), so each slot draws as one range with its own material settings.  Without a UV map
 ``has_uv`` is False and the shader uses a box projection of the object coordinates.  ``island``: the UV
-island's tile offset and turn (uv_islands.py), zeros without a UV map.
+island's tile offset and turn (uv_islands.py), zeros without a UV map.  ``lap0`` .. ``lap2``: the lapped
+patches of Unwrap for Hatching (unwrap.py), per corner each slot's coordinates and weight, zeros without.
 Array extraction needs bpy data but no GPU; ``make_batch`` needs a GPU context.
 """
 
@@ -23,6 +24,11 @@ from .shaders import normal_matrix
 
 # Object types Blender can turn into a mesh (to_mesh): drawn as surfaces.
 MESHABLE = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
+
+# Unwrap for Hatching's lapped patches: per slot one FLOAT_VECTOR face-corner attribute (u, v, weight), on
+# the base mesh so that deforming modifiers carry it.  Not FLOAT2 (u, v) with the weights apart: Blender
+# takes every FLOAT2 corner attribute for a UV map, which would add maps to the user's list.
+LAPPED_ATTRIBUTES = ("TAM_lapped_0", "TAM_lapped_1", "TAM_lapped_2")
 
 
 @dataclass
@@ -113,6 +119,7 @@ class MeshArrays:
     tuvs: np.ndarray | None = None  # (n, 2) float32 texture UVs (None: same as uvs)
     slot_groups: np.ndarray | None = None  # (k, 3) int: material slot, first triangle, triangle count
     islands: np.ndarray | None = None  # (n, 3) float32 UV island tile offset u, v and turn (None: no UV map)
+    lapped: np.ndarray | None = None  # (slots, n, 3) float32 lapped patches' u, v, weight (None: none)
 
     def slot_ranges(self) -> np.ndarray:
         if self.slot_groups is None:
@@ -132,7 +139,7 @@ class MeshArrays:
         cached: str | None = getattr(self, "_digest", None)
         if cached is None:
             h = hashlib.blake2b(digest_size=16)
-            extra = () if self.islands is None else (self.islands,)
+            extra = tuple(a for a in (self.islands, self.lapped) if a is not None)
             for a in (self.positions, self.normals, self.uvs, self.muvs, self.indices, *extra):
                 h.update(str(a.shape).encode())
                 h.update(np.ascontiguousarray(a).tobytes())
@@ -169,6 +176,17 @@ def _corner_uvs(layer: Any, n: int) -> np.ndarray:
     uv = np.empty(n * 2, np.float32)
     layer.uv.foreach_get("vector", uv)
     return uv.reshape(n, 2)
+
+
+def lapped_corners(mesh: Any) -> np.ndarray | None:
+    """The lapped patches' (slots, corners, 3) u, v, weight (LAPPED_ATTRIBUTES), None unless all are there."""
+    out = np.zeros((len(LAPPED_ATTRIBUTES), len(mesh.loops), 3), np.float32)
+    for k, name in enumerate(LAPPED_ATTRIBUTES):
+        attr = mesh.attributes.get(name)
+        if attr is None or attr.domain != "CORNER" or attr.data_type != "FLOAT_VECTOR":
+            return None
+        attr.data.foreach_get("vector", out[k].reshape(-1))
+    return out
 
 
 def _sort_by_slot(tri_slot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -227,6 +245,7 @@ def mesh_arrays(
         loop_total = np.empty(len(mesh.polygons), np.int32)
         mesh.polygons.foreach_get("loop_total", loop_total)
         islands = uv_islands.island_placement(corner_vert, loop_total, uvs)
+    lapped = lapped_corners(mesh)
     return MeshArrays(
         np.ascontiguousarray(positions),
         normals.reshape(-1, 3),
@@ -239,6 +258,7 @@ def mesh_arrays(
         tuvs,
         groups,
         islands,
+        lapped,
     )
 
 
@@ -331,7 +351,7 @@ def box_uvs(positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
 
 
 def make_batch(arrays: MeshArrays) -> Any | None:
-    """A GPUBatch with attributes pos, nor, uv, muv, slot, tuv, island; None for an empty mesh."""
+    """A GPUBatch with attributes pos, nor, uv, muv, slot, tuv, island, lap0..2; None for an empty mesh."""
     if arrays.empty:
         return None
     import gpu
@@ -344,6 +364,8 @@ def make_batch(arrays: MeshArrays) -> Any | None:
     fmt.attr_add(id="slot", comp_type="F32", len=1, fetch_mode="FLOAT")
     fmt.attr_add(id="tuv", comp_type="F32", len=2, fetch_mode="FLOAT")
     fmt.attr_add(id="island", comp_type="F32", len=3, fetch_mode="FLOAT")
+    for k in range(len(LAPPED_ATTRIBUTES)):
+        fmt.attr_add(id=f"lap{k}", comp_type="F32", len=3, fetch_mode="FLOAT")
     vbo = gpu.types.GPUVertBuf(fmt, len(arrays.positions))
     vbo.attr_fill("pos", arrays.positions)
     vbo.attr_fill("nor", arrays.normals)
@@ -353,5 +375,10 @@ def make_batch(arrays: MeshArrays) -> Any | None:
     vbo.attr_fill("slot", arrays.slots if arrays.slots is not None else np.zeros(n, np.float32))
     vbo.attr_fill("tuv", arrays.texture_uvs)
     vbo.attr_fill("island", arrays.islands if arrays.islands is not None else np.zeros((n, 3), np.float32))
+    lapped = arrays.lapped
+    if lapped is None:
+        lapped = np.zeros((len(LAPPED_ATTRIBUTES), n, 3), np.float32)
+    for k, values in enumerate(lapped):
+        vbo.attr_fill(f"lap{k}", values)
     ibo = gpu.types.GPUIndexBuf(type="TRIS", seq=arrays.indices)
     return gpu.types.GPUBatch(type="TRIS", buf=vbo, elem=ibo)

@@ -252,6 +252,8 @@ def _hatch_info(
     iface.smooth("VEC3", "v_light")
     iface.smooth("FLOAT", "v_slot")
     iface.flat("VEC3", "v_island")
+    for k in range(3):
+        iface.smooth("VEC3", f"v_lap{k}")
     if scheme == "BLEND6":
         iface.smooth("VEC4", "v_w0")
         iface.smooth("VEC4", "v_w1")
@@ -272,6 +274,8 @@ def _hatch_info(
     info.vertex_in(4, "FLOAT", "slot")
     info.vertex_in(5, "VEC2", "tuv")
     info.vertex_in(6, "VEC3", "island")
+    for k in range(3):
+        info.vertex_in(7 + k, "VEC3", f"lap{k}")  # mesh_batches.LAPPED_ATTRIBUTES
     info.vertex_out(iface)
     info.fragment_out(0, "VEC4", "frag_color")
 

@@ -1,21 +1,42 @@
-"""Unwrap for Hatching: a UV map of its own for the strokes, made with Blender's Smart UV Project.
+"""Unwrap for Hatching: a parameterization of its own for the strokes, in one of two kinds.
 
-The selected meshes get (or have remade) the UV map ``UV_NAME``: Smart UV Project, islands averaged to one
-texel density and packed, so stroke size is the same everywhere on the surface.  The objects' TAM
-settings then name that map.  Existing UV maps are left as they were, and so are which map is active
-and which renders (Blender's own unwrap writes into the active map, so it is switched for the unwrap and
-back).  Without any UV map the engine keeps falling back to box projection, and the object panel says so.
+- Lapped patches (the default, after Praun et al. 2001): a direction field over the mesh
+  (core/direction_field.py) and small overlapping patches laid along it (core/lapped.py), so strokes run
+  with the form.  Written to the base mesh as the face-corner attributes ``LAPPED_ATTRIBUTES``
+  (mesh_batches.py: per slot u, v and weight), so armatures, lattices and shape keys carry them; the
+  engine draws them in preference to any UV map.  Coordinates are in object units (the stroke scale then
+  gives tiles per object unit, as with box projection), laid so the TAM's own stroke angle follows the field.
+- Smart UV Project: the selected meshes get (or have remade) the UV map ``UV_NAME``, islands averaged to
+  one texel density and packed, so stroke size is the same everywhere on the surface, and the objects'
+  TAM settings name that map.  Blender's own unwrap writes into the active map, so it is switched for the
+  unwrap and back.  The lapped attributes, if any, are removed (they would take precedence).
+
+Either way existing UV maps are left as they were, and so are which map is active and which renders.
+Without any UV map or lapped patches the engine keeps falling back to box projection, and the object
+panel says so.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import bpy
 import numpy as np
 
+from ..core.direction_field import direction_field
+from ..core.lapped import lapped_patches
+from ..core.mesh_geometry import MeshGeometry
+from ..core.styles import style_params
+from ..nodes.assets import get_tam_for_object
+from .mesh_batches import LAPPED_ATTRIBUTES
+
 UV_NAME = "TAM Hatching UV"
+# Lapped patches take about 0.1 ms a triangle (50k in 3 s on a 2-core machine, 1M about 100 s): above this
+# the operator refuses rather than freeze Blender for minutes.
+MAX_LAPPED_TRIANGLES = 300_000
+LAPPED_BLEND = 0.15
 
 
 UNCHANGED = " (nothing was changed)"
@@ -25,8 +46,10 @@ class UnwrapError(ValueError):
     pass
 
 
-def unwrap_targets(objects: list[Any]) -> list[Any]:
-    """The selected objects to unwrap, or UnwrapError saying why none may be (all or nothing)."""
+def unwrap_targets(objects: list[Any], max_triangles: int | None = None) -> list[Any]:
+    """The selected objects to unwrap, or UnwrapError saying why none may be (all or nothing);
+    ``max_triangles``: the most triangles a mesh may have.
+    """
     if not objects:
         raise UnwrapError("Select the mesh objects to unwrap for hatching")
     for obj in objects:
@@ -39,6 +62,14 @@ def unwrap_targets(objects: list[Any]) -> list[Any]:
             )
         if len(mesh.polygons) == 0:
             raise UnwrapError(f"'{obj.name}' has no faces to unwrap{UNCHANGED}")
+        if max_triangles is not None:
+            mesh.calc_loop_triangles()
+            n = len(mesh.loop_triangles)
+            if n > max_triangles:
+                raise UnwrapError(
+                    f"'{obj.name}' has {n} triangles: lapped patches take at most {max_triangles} (about "
+                    f"{max_triangles // 10_000} s); use the Smart UV Project method{UNCHANGED}"
+                )
     return objects
 
 
@@ -65,9 +96,102 @@ def _restore_selection(mesh: Any, saved: dict[str, np.ndarray]) -> None:
             mesh.attributes.remove(attr)
 
 
+def _meshes(objects: list[Any]) -> dict[int, tuple[Any, Any]]:
+    """Each distinct mesh of ``objects`` with the first object using it."""
+    out: dict[int, tuple[Any, Any]] = {}
+    for obj in objects:
+        out.setdefault(obj.data.as_pointer(), (obj.data, obj))
+    return out
+
+
+def _stroke_angle(obj: Any, scene: Any) -> float:
+    """The direction of the TAM's strokes in its tile (radians from u), the one the field maps onto: its
+    style's angle (a drawn TAM without one: along u).
+    """
+    tam = get_tam_for_object(obj)
+    if tam is not None:
+        angle = float(tam.params.get("angle", 0.0))
+    else:
+        angle = style_params(scene.tam_hatching.default_style).angle
+    return math.radians(angle)
+
+
+def lapped_arrays(mesh: Any, tiles_per_unit: float, stroke_angle: float) -> tuple[np.ndarray, int]:
+    """The LAPPED_ATTRIBUTES values (slots, corners, 3) of a base mesh, and the patch count.  Reads the
+    mesh only; ValueError (from the core) where its geometry cannot be used.
+    """
+    mesh.calc_loop_triangles()
+    n_tri = len(mesh.loop_triangles)
+    co = np.empty(len(mesh.vertices) * 3, np.float64)
+    mesh.vertices.foreach_get("co", co)
+    tri_verts = np.empty(n_tri * 3, np.int64)
+    mesh.loop_triangles.foreach_get("vertices", tri_verts)
+    tri_loops = np.empty(n_tri * 3, np.int64)
+    mesh.loop_triangles.foreach_get("loops", tri_loops)
+    polygons = np.empty(n_tri, np.int64)
+    mesh.loop_triangles.foreach_get("polygon_index", polygons)
+    geo = MeshGeometry.of(co.reshape(-1, 3), tri_verts.reshape(-1, 3))
+    field = direction_field(geo)
+    # A narrower soft border than the core's default (0.15 of the radius, against 0.3): about as wide as
+    # the shader's tile patches blend (TILE_BAND), and half the surface less in two patches' overlap,
+    # where two stroke patterns at half the tone each read as broken strokes.
+    lp = lapped_patches(
+        geo,
+        field,
+        tiles_per_unit,
+        stroke_angle=stroke_angle,
+        slots=len(LAPPED_ATTRIBUTES),
+        polygons=polygons,
+        blend=LAPPED_BLEND,
+    )
+    out = np.zeros((len(LAPPED_ATTRIBUTES), len(mesh.loops), 3), np.float32)
+    loops = tri_loops.reshape(-1, 3)
+    # Coordinates in object units: the stroke scale turns them into tiles (stroke_xform in the shader).
+    out[:, loops, :2] = np.moveaxis(lp.corner_uv, 2, 0) / tiles_per_unit
+    out[:, loops, 2] = np.moveaxis(lp.corner_weight, 2, 0)
+    return out, len(lp.seeds)
+
+
+def _write_lapped(mesh: Any, values: np.ndarray) -> None:
+    for name, v in zip(LAPPED_ATTRIBUTES, values, strict=True):
+        attr = mesh.attributes.get(name)
+        if attr is not None and (attr.domain != "CORNER" or attr.data_type != "FLOAT_VECTOR"):
+            mesh.attributes.remove(attr)
+            attr = None
+        if attr is None:
+            attr = mesh.attributes.new(name, "FLOAT_VECTOR", "CORNER")
+        attr.data.foreach_set("vector", v.reshape(-1))
+    mesh.update()
+
+
+def remove_lapped(mesh: Any) -> None:
+    for name in LAPPED_ATTRIBUTES:
+        attr = mesh.attributes.get(name)
+        if attr is not None:
+            mesh.attributes.remove(attr)
+
+
+def unwrap_lapped(context: Any, objects: list[Any]) -> tuple[int, int, int]:
+    """Lapped patches for ``objects`` (checked by ``unwrap_targets``): every mesh is computed before any is
+    written, so an error leaves all as they were.  Returns (meshes, triangles, patches).
+    """
+    results = []
+    for mesh, obj in _meshes(objects).values():
+        try:
+            values, patches = lapped_arrays(
+                mesh, obj.tam_hatching.stroke_scale, _stroke_angle(obj, context.scene)
+            )
+        except ValueError as exc:
+            raise UnwrapError(f"'{obj.name}': {exc}{UNCHANGED}") from exc
+        results.append((mesh, values, patches))
+    for mesh, values, _ in results:
+        _write_lapped(mesh, values)
+    return len(results), sum(len(m.loop_triangles) for m, _, _ in results), sum(p for _, _, p in results)
+
+
 def unwrap_for_hatching(context: Any, objects: list[Any], angle_limit: float, margin: float) -> int:
     """Unwrap ``objects`` (checked by ``unwrap_targets``) into UV_NAME; returns the number of meshes."""
-    meshes = list({obj.data.as_pointer(): obj.data for obj in objects}.values())
+    meshes = [mesh for mesh, _ in _meshes(objects).values()]
     saved = []
     for mesh in meshes:
         layers = mesh.uv_layers
@@ -104,6 +228,7 @@ def unwrap_for_hatching(context: Any, objects: list[Any], angle_limit: float, ma
         if render is not None:
             layers[render].active_render = True
         _restore_selection(mesh, selection)
+        remove_lapped(mesh)
         mesh.update()
     for obj in objects:
         obj.tam_hatching.uv_map = UV_NAME
@@ -114,10 +239,28 @@ class TAM_OT_unwrap_for_hatching(bpy.types.Operator):
     bl_idname = "tam.unwrap_for_hatching"
     bl_label = "Unwrap for Hatching"
     bl_description = (
-        f"Give the selected meshes a UV map of their own for the strokes ('{UV_NAME}'): Smart UV Project, "
-        "islands at one texel density, packed. Other UV maps are left alone"
+        "Give the selected meshes a parameterization of their own for the strokes: lapped patches along "
+        f"the form, or a UV map ('{UV_NAME}') by Smart UV Project. Other UV maps are left alone"
     )
     bl_options = {"REGISTER", "UNDO"}
+
+    method: bpy.props.EnumProperty(  # type: ignore[valid-type]
+        name="Method",
+        items=[
+            (
+                "LAPPED",
+                "Lapped Patches",
+                "Small overlapping patches laid along the surface's curvature, so strokes follow the form "
+                f"(face-corner attributes; up to {MAX_LAPPED_TRIANGLES} triangles)",
+            ),
+            (
+                "SMART_UV",
+                "Smart UV Project",
+                f"A UV map ('{UV_NAME}'): Smart UV Project, islands at one texel density, packed",
+            ),
+        ],
+        default="LAPPED",
+    )
 
     angle_limit: bpy.props.FloatProperty(  # type: ignore[valid-type]
         name="Angle Limit",
@@ -143,11 +286,22 @@ class TAM_OT_unwrap_for_hatching(bpy.types.Operator):
         return True
 
     def execute(self, context: Any) -> set[str]:
+        lapped = self.method == "LAPPED"
         try:
-            objects = unwrap_targets(list(context.selected_objects))
+            objects = unwrap_targets(list(context.selected_objects), MAX_LAPPED_TRIANGLES if lapped else None)
+            if lapped:
+                t0 = time.perf_counter()
+                n, triangles, patches = unwrap_lapped(context, objects)
         except UnwrapError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
+        if lapped:
+            self.report(
+                {"INFO"},
+                f"Lapped patches on {n} mesh{'es' if n != 1 else ''}: {triangles} triangles, {patches} "
+                f"patches, {time.perf_counter() - t0:.1f} s",
+            )
+            return {"FINISHED"}
         n = unwrap_for_hatching(context, objects, self.angle_limit, self.margin)
         self.report({"INFO"}, f"Unwrapped {n} mesh{'es' if n != 1 else ''} into '{UV_NAME}'")
         return {"FINISHED"}

@@ -58,7 +58,7 @@ def density(mesh):
 
 def unwrap():
     try:
-        return sorted(bpy.ops.tam.unwrap_for_hatching())
+        return sorted(bpy.ops.tam.unwrap_for_hatching(method="SMART_UV"))
     except RuntimeError as e:  # an operator's error report
         return str(e)
 

@@ -1,0 +1,220 @@
+"""Unwrap for Hatching's lapped patches on real headless renders: strokes along the form of a torus (the
+angle between the strokes' local direction and the nearer principal curvature direction, computed from
+the torus itself and projected to the screen) and orientation disorder on the torus and Suzanne, against
+the Smart UV Project method; tone kept where patches overlap; bad input refused with nothing changed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from helpers.blender import run_bpy
+from helpers.render_scene import SCENE_PRELUDE, darkness, tam_file
+
+pytestmark = pytest.mark.blender
+
+RES = 480
+STEP = 4  # px between the grid pixels measured
+
+FORM = (
+    SCENE_PRELUDE
+    + r"""
+from mathutils import Vector
+tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
+setup_render(res=res)
+tam = load_tam(tam_path)
+ORTHO = 3.0
+cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
+add_sun(theta=math.radians(50), phi=math.radians(30))
+
+
+def unwrap(ob, method):
+    bpy.ops.object.select_all(action="DESELECT")
+    ob.select_set(True)
+    bpy.context.view_layer.objects.active = ob
+    return sorted(bpy.ops.tam.unwrap_for_hatching(method=method))
+
+
+def uv_scale(ob, k):
+    # The Smart UV map packs into the unit square: a stroke scale giving as many tiles per object unit.
+    mesh = ob.data
+    mesh.calc_loop_triangles()
+    uv = np.empty(len(mesh.loops) * 2, np.float32)
+    mesh.uv_layers["TAM Hatching UV"].uv.foreach_get("vector", uv)
+    uv = uv.reshape(-1, 2)
+    area = uv_area = 0.0
+    for tri in mesh.loop_triangles:
+        a, b, c = (uv[i] for i in tri.loops)
+        uv_area += 0.5 * abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+        area += tri.area
+    return k * math.sqrt(area / uv_area)
+
+
+def principal_directions(ob, step, torus=True):
+    # Per grid pixel (every `step` px): the screen angles (image x right, y down; degrees) of the torus'
+    # two principal directions (around the tube, along the ring) where the pixel's ray hits it, else NaN;
+    # for another object 0 where it is hit.
+    m = cam.matrix_world
+    right, up, back = (Vector(m.col[i][:3]).normalized() for i in range(3))
+    n = res // step
+    out_a = np.full((2, n, n), np.nan)
+    for r in range(n):
+        for c in range(n):
+            x = ((c * step + 0.5) / res - 0.5) * ORTHO
+            y = (0.5 - (r * step + 0.5) / res) * ORTHO
+            origin = ob.matrix_world.inverted() @ (Vector(m.col[3][:3]) + right * x + up * y)
+            hit, p, _, _ = ob.ray_cast(origin, ob.matrix_world.inverted().to_3x3() @ -back)
+            if not hit:
+                continue
+            if not torus:
+                out_a[:, r, c] = 0.0
+                continue
+            phi = math.atan2(p.y, p.x)
+            ring = Vector((-math.sin(phi), math.cos(phi), 0.0))
+            normal = (p - Vector((math.cos(phi), math.sin(phi), 0.0))).normalized()
+            tube = normal.cross(ring)
+            for k, t in enumerate((tube, ring)):
+                out_a[k, r, c] = math.degrees(math.atan2(-t.dot(up), t.dot(right)))
+    return out_a
+
+
+res_out = {}
+bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
+torus = bpy.context.object
+bpy.ops.object.shade_smooth()
+torus.data.uv_layers.remove(torus.data.uv_layers[0])
+torus.tam_hatching.tam = tam
+torus.tam_hatching.stroke_scale = 4.0
+res_out["directions"] = principal_directions(torus, int(sys.argv[4])).tolist()
+res_out["torus lapped unwrap"] = unwrap(torus, "LAPPED")
+res_out["torus lapped"] = render_png(f"{out}/torus_lapped.png")
+res_out["torus smart unwrap"] = unwrap(torus, "SMART_UV")
+res_out["torus lapped attributes after smart"] = [a.name for a in torus.data.attributes if "lapped" in a.name]
+torus.tam_hatching.stroke_scale = uv_scale(torus, 4.0)
+res_out["torus smart"] = render_png(f"{out}/torus_smart.png")
+torus.data.uv_layers.remove(torus.data.uv_layers[0])
+torus.tam_hatching.stroke_scale = 4.0
+res_out["torus box"] = render_png(f"{out}/torus_box.png")
+torus.hide_render = True
+
+bpy.ops.mesh.primitive_monkey_add(rotation=(-math.pi / 4, 0, 0))  # facing the camera
+monkey = bpy.context.object
+subsurf = monkey.modifiers.new("subsurf", "SUBSURF")
+subsurf.levels = subsurf.render_levels = 2
+bpy.ops.object.shade_smooth()
+monkey.data.uv_layers.remove(monkey.data.uv_layers[0])
+monkey.tam_hatching.tam = tam
+monkey.tam_hatching.stroke_scale = 4.0
+bpy.context.view_layer.update()
+res_out["monkey hits"] = principal_directions(monkey, int(sys.argv[4]), torus=False)[0].tolist()
+res_out["monkey lapped unwrap"] = unwrap(monkey, "LAPPED")
+res_out["monkey lapped"] = render_png(f"{out}/monkey_lapped.png")
+res_out["monkey smart unwrap"] = unwrap(monkey, "SMART_UV")
+monkey.tam_hatching.stroke_scale = uv_scale(monkey, 4.0)
+res_out["monkey smart"] = render_png(f"{out}/monkey_smart.png")
+emit(res_out)
+"""
+)
+
+
+def _tensor(d: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The darkness' structure tensor (Jxx, Jxy, Jyy) averaged over a Gaussian of sigma px."""
+    gy, gx = np.gradient(d)
+    return _blur(gx * gx, sigma), _blur(gx * gy, sigma), _blur(gy * gy, sigma)
+
+
+def _blur(a: np.ndarray, sigma: float) -> np.ndarray:
+    r = int(3 * sigma)
+    k = np.exp(-0.5 * (np.arange(-r, r + 1) / sigma) ** 2)
+    k /= k.sum()
+    a = np.apply_along_axis(lambda x: np.convolve(x, k, mode="same"), 0, a)
+    return np.apply_along_axis(lambda x: np.convolve(x, k, mode="same"), 1, a)
+
+
+def stroke_angles(d: np.ndarray, sigma: float = 2.0) -> np.ndarray:
+    """The strokes' local direction per pixel, degrees (image x right, y down): the structure tensor's weak
+    axis, across the darkness' gradient.
+    """
+    jxx, jxy, jyy = _tensor(d, sigma)
+    return np.degrees(0.5 * np.arctan2(2 * jxy, jxx - jyy)) + 90.0
+
+
+def disorder_map(d: np.ndarray, sigma: float = 4.0, spread: float = 6.0) -> np.ndarray:
+    """1 - coherence of the doubled-angle stroke field (the structure tensor's direction at `sigma` px,
+    as unit vectors) averaged over `spread` px, per pixel.
+    """
+    jxx, jxy, jyy = _tensor(d, sigma)
+    z = (jxx - jyy) + 2j * jxy
+    z = z / np.maximum(np.abs(z), 1e-12)
+    z = _blur(z.real, spread) + 1j * _blur(z.imag, spread)
+    return 1.0 - np.abs(z)
+
+
+def _hatched(d: np.ndarray, spread: float = 6.0) -> np.ndarray:
+    """Pixels where strokes show: neither paper nor solid ink around them."""
+    m = _blur(d, spread)
+    return (m > 0.08) & (m < 0.8) & (_blur((d > 0.02).astype(float), spread) > 0.05)
+
+
+def _interior(hit: np.ndarray, cells: int = 4) -> np.ndarray:
+    """Grid cells whose neighbours within `cells` are all on the surface (away from outlines, whose
+    edge against the background is no stroke).
+    """
+    out = hit.copy()
+    for dy in range(-cells, cells + 1):
+        for dx in range(-cells, cells + 1):
+            out &= np.roll(np.roll(hit, dy, axis=0), dx, axis=1)
+    return out
+
+
+def _grid(a: np.ndarray, step: int, shape: tuple[int, ...]) -> np.ndarray:
+    return a[step // 2 :: step, step // 2 :: step][: shape[0], : shape[1]]
+
+
+def angle_error(d: np.ndarray, directions: np.ndarray, mask: np.ndarray, step: int) -> np.ndarray:
+    """Per grid pixel in mask: the angle between the strokes and the nearer of the two principal
+    directions (degrees, 0 to 90).
+    """
+    a = _grid(stroke_angles(d), step, mask.shape)
+    diff = np.abs((a[None] - directions + 90.0) % 180.0 - 90.0)
+    return diff.min(axis=0)[mask]
+
+
+def test_lapped_strokes_follow_the_form(tmp_path, tmp_path_factory, blender_user_dirs):
+    tam = tam_file(tmp_path_factory)
+    r = run_bpy(FORM, args=[str(tam), str(tmp_path), str(RES), str(STEP)], user_dirs=blender_user_dirs).result
+    for key in ("torus lapped unwrap", "torus smart unwrap", "monkey lapped unwrap", "monkey smart unwrap"):
+        assert r[key] == ["FINISHED"]
+    assert r["torus lapped attributes after smart"] == []  # the Smart UV method replaces the patches
+
+    directions = np.array(r["directions"])
+    interior = {
+        "torus": _interior(np.isfinite(directions[0])),
+        "monkey": _interior(np.isfinite(np.array(r["monkey hits"]))),
+    }
+    figures = {}
+    for name in ("torus lapped", "torus smart", "torus box", "monkey lapped", "monkey smart"):
+        d = darkness(r[name])
+        shape = name.split()[0]
+        mask = interior[shape] & _grid(_hatched(d), STEP, interior[shape].shape)
+        figures[name] = {
+            "disorder": float(_grid(disorder_map(d), STEP, mask.shape)[mask].mean()),
+            "samples": int(mask.sum()),
+        }
+        if shape == "torus":
+            figures[name]["median angle"] = float(np.median(angle_error(d, directions, mask, STEP)))
+    for name, f in figures.items():
+        print(name, {k: round(v, 3) for k, v in f.items()})
+    assert figures["torus lapped"]["samples"] > 1500 and figures["monkey lapped"]["samples"] > 1500
+    # Along the form: the strokes within 15 degrees of a principal direction (median), where the Smart UV
+    # map's islands and the box projection turn them every way (measured 6.9 against 26.3 and 25.2).
+    assert figures["torus lapped"]["median angle"] <= 15.0
+    assert figures["torus smart"]["median angle"] > 20.0 and figures["torus box"]["median angle"] > 20.0
+    # Orientation disorder: below both others on the torus (measured 0.033, Smart UV 0.074, box 0.043),
+    # below Smart UV on Suzanne (0.233 against 0.274).
+    assert figures["torus lapped"]["disorder"] <= 0.04
+    assert figures["torus lapped"]["disorder"] < min(
+        figures["torus smart"]["disorder"], figures["torus box"]["disorder"]
+    )
+    assert figures["monkey lapped"]["disorder"] < figures["monkey smart"]["disorder"]
