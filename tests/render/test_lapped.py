@@ -218,3 +218,74 @@ def test_lapped_strokes_follow_the_form(tmp_path, tmp_path_factory, blender_user
         figures["torus smart"]["disorder"], figures["torus box"]["disorder"]
     )
     assert figures["monkey lapped"]["disorder"] < figures["monkey smart"]["disorder"]
+
+
+TONE = (
+    SCENE_PRELUDE
+    + r"""
+tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
+setup_render(res=res)
+tam = load_tam(tam_path)
+add_camera(location=(0, 0, 4), ortho=2.0)
+sun = add_sun()
+# A 2 x 2 plane of 48 x 48 cells filling the view, without a UV map: first the box projection, then the
+# lapped patches (at 6 tiles per unit: many patches, about a quarter of the surface where two overlap).
+bpy.ops.mesh.primitive_grid_add(x_subdivisions=49, y_subdivisions=49, size=2.0)
+plane = bpy.context.object
+plane.data.uv_layers.remove(plane.data.uv_layers[0])
+plane.tam_hatching.tam = tam
+plane.tam_hatching.stroke_scale = 6.0
+result = {}
+for target in (0.3, 0.6):
+    sun.rotation_euler = (math.acos(1.0 - target), 0.0, 0.0)
+    result[f"box {target}"] = render_png(f"{out}/box_{target}.png")
+result["unwrap"] = sorted(bpy.ops.tam.unwrap_for_hatching(method="LAPPED"))
+for target in (0.3, 0.6):
+    sun.rotation_euler = (math.acos(1.0 - target), 0.0, 0.0)
+    result[f"lapped {target}"] = render_png(f"{out}/lapped_{target}.png")
+# Per cell: its centre and its corners' largest slot weight, the smallest over the cell's corners.
+mesh = plane.data
+w = np.stack([
+    np.array([v.vector[2] for v in mesh.attributes[name].data]) for name in mesh_batches.LAPPED_ATTRIBUTES
+])
+cells = []
+for poly in mesh.polygons:
+    cells.append([*poly.center[:2], float(w[:, list(poly.loop_indices)].max(axis=0).min())])
+result["cells"] = cells
+emit(result)
+"""
+).replace(
+    "from tam_hatching.render import pipeline", "from tam_hatching.render import mesh_batches, pipeline"
+)
+
+
+def test_lapped_overlap_keeps_tone(tmp_path, tmp_path_factory, blender_user_dirs):
+    res = 384
+    tam = tam_file(tmp_path_factory)
+    r = run_bpy(TONE, args=[str(tam), str(tmp_path), str(res)], user_dirs=blender_user_dirs).result
+    assert r["unwrap"] == ["FINISHED"]
+    cells = np.array(r["cells"])
+    # Pixel -> cell (nearest centre on the 48 x 48 grid); overlap: a cell where at every corner no slot
+    # holds more than 0.8 of the weight.
+    x = (np.arange(res) + 0.5) / res * 2.0 - 1.0
+    col = np.clip(((x + 1.0) / 2.0 * 48).astype(int), 0, 47)
+    index = np.full((48, 48), -1)
+    cx = np.clip(((cells[:, 0] + 1.0) / 2.0 * 48).astype(int), 0, 47)
+    cy = np.clip(((cells[:, 1] + 1.0) / 2.0 * 48).astype(int), 0, 47)
+    index[cy, cx] = np.arange(len(cells))
+    cell_of = index[col[::-1][:, None], col[None, :]]  # image rows run down, y up
+    overlap = cells[cell_of, 2] < 0.8
+    print("overlap share of the plane:", round(float(overlap.mean()), 3))
+    assert 0.1 < overlap.mean() < 0.9
+    for target in (0.3, 0.6):
+        box, lapped = darkness(r[f"box {target}"]), darkness(r[f"lapped {target}"])
+        figures = {
+            "box": box.mean(),
+            "lapped": lapped.mean(),
+            "lapped overlap": lapped[overlap].mean(),
+            "lapped single": lapped[~overlap].mean(),
+        }
+        print(target, {k: round(float(v), 4) for k, v in figures.items()})
+        # The box projection on a plane is one projection: the TAM's own tone, the reference.
+        for key in ("lapped", "lapped overlap", "lapped single"):
+            assert abs(figures[key] - figures["box"]) <= 0.02, key
