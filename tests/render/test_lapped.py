@@ -6,6 +6,8 @@ the Smart UV Project method; tone kept where patches overlap; bad input refused 
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -289,3 +291,116 @@ def test_lapped_overlap_keeps_tone(tmp_path, tmp_path_factory, blender_user_dirs
         # The box projection on a plane is one projection: the TAM's own tone, the reference.
         for key in ("lapped", "lapped overlap", "lapped single"):
             assert abs(figures[key] - figures["box"]) <= 0.02, key
+
+
+BAD_INPUT = (
+    SCENE_PRELUDE
+    + r"""
+import json
+import time
+from tam_hatching.render import mesh_batches
+from tam_hatching.render.unwrap import MAX_LAPPED_TRIANGLES
+out, untidy = sys.argv[1], json.loads(open(sys.argv[2]).read())
+
+
+def state(mesh):
+    # Everything the mesh holds (every attribute, UV maps included, and the face offsets), and the UV
+    # maps' names and flags.
+    return [mesh_batches.geometry_key(mesh), [(l.name, l.active, l.active_render) for l in mesh.uv_layers]]
+
+
+def unwrap(*objects):
+    bpy.ops.object.select_all(action="DESELECT")
+    for ob in objects:
+        ob.select_set(True)
+    bpy.context.view_layer.objects.active = objects[0]
+    try:
+        return sorted(bpy.ops.tam.unwrap_for_hatching())
+    except RuntimeError as e:  # an operator's error report
+        return str(e)
+
+
+def mesh_object(name, positions, triangles):
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata([tuple(p) for p in positions], [], [tuple(t) for t in triangles])
+    mesh.uv_layers.new(name="UVMap")  # the user's map: must stay as it is
+    uv = np.random.default_rng(0).random(len(mesh.loops) * 2).astype(np.float32)
+    mesh.uv_layers["UVMap"].uv.foreach_set("vector", uv)
+    ob = bpy.data.objects.new(name, mesh)
+    scene.collection.objects.link(ob)
+    return ob
+
+
+result = {}
+# Non-manifold edges, loose vertices, zero-area faces: unwrapped, finite, weights summing to 1.
+messy = mesh_object("messy", untidy["positions"], untidy["triangles"])
+uv_before = state(messy.data)[1]
+uv_bytes = lambda ob: np.array([d.vector[:] for d in ob.data.uv_layers["UVMap"].uv]).tobytes().hex()
+uv_data = uv_bytes(messy)
+result["messy"] = unwrap(messy)
+w = np.stack([
+    np.array([d.vector[:] for d in messy.data.attributes[n].data]) for n in mesh_batches.LAPPED_ATTRIBUTES
+])
+result["messy finite"] = bool(np.isfinite(w).all())
+result["messy weight sums"] = [float(w[..., 2].sum(axis=0).min()), float(w[..., 2].sum(axis=0).max())]
+result["messy uv kept"] = state(messy.data)[1] == uv_before and uv_bytes(messy) == uv_data
+result["messy uv layers"] = [l.name for l in messy.data.uv_layers]
+
+# A NaN position: refused, nothing changed (together with a good mesh: all or nothing).
+good = mesh_object("good", untidy["positions"][:-5], untidy["triangles"][:-4])
+bad_positions = [list(p) for p in untidy["positions"]]
+bad_positions[3][1] = float("nan")
+nan_mesh = mesh_object("nan", bad_positions, untidy["triangles"])
+before = [state(good.data), state(nan_mesh.data)]
+result["nan"] = unwrap(good, nan_mesh)
+result["nan unchanged"] = [state(good.data), state(nan_mesh.data)] == before
+
+# Over the limit: refused at once, nothing changed.
+n = int(math.ceil(math.sqrt(MAX_LAPPED_TRIANGLES / 2))) + 2
+bpy.ops.mesh.primitive_grid_add(x_subdivisions=n, y_subdivisions=n)
+big = bpy.context.object
+before = state(big.data)
+t0 = time.perf_counter()
+result["big"] = unwrap(big)
+result["big seconds"] = time.perf_counter() - t0
+result["big unchanged"] = state(big.data) == before
+result["limit"] = MAX_LAPPED_TRIANGLES
+
+# A linked mesh: refused, nothing changed on the local one selected with it.
+bpy.ops.mesh.primitive_cube_add(location=(0, 5, 0))
+library_ob = bpy.context.object
+library_ob.name = "library cube"
+library_path = f"{out}/library.blend"
+bpy.data.libraries.write(library_path, {library_ob})
+bpy.data.objects.remove(library_ob)
+with bpy.data.libraries.load(library_path, link=True) as (data_from, data_to):
+    data_to.objects = ["library cube"]
+linked = data_to.objects[0]
+scene.collection.objects.link(linked)
+before = [state(good.data), state(linked.data)]
+result["linked"] = unwrap(good, linked)
+result["linked unchanged"] = [state(good.data), state(linked.data)] == before
+emit(result)
+"""
+)
+
+
+def test_lapped_bad_input(tmp_path, blender_user_dirs):
+    from helpers import meshes
+
+    p, t, _ = meshes.untidy_mesh()
+    mesh_file = tmp_path / "untidy.json"
+    mesh_file.write_text(json.dumps({"positions": p.tolist(), "triangles": t.tolist()}))
+    r = run_bpy(BAD_INPUT, args=[str(tmp_path), str(mesh_file)], user_dirs=blender_user_dirs).result
+    print({k: v for k, v in r.items() if "seconds" in k or k in ("nan", "big", "linked")})
+
+    assert r["messy"] == ["FINISHED"] and r["messy finite"]
+    lo, hi = r["messy weight sums"]
+    assert abs(lo - 1.0) < 1e-5 and abs(hi - 1.0) < 1e-5
+    assert r["messy uv kept"] and r["messy uv layers"] == ["UVMap"]  # no map added either
+
+    assert "'nan'" in r["nan"] and "NaN" in r["nan"] and "nothing was changed" in r["nan"]
+    assert r["nan unchanged"]
+    assert f"at most {r['limit']}" in r["big"] and "Smart UV" in r["big"] and r["big unchanged"]
+    assert r["big seconds"] < 5.0
+    assert "linked mesh" in r["linked"] and r["linked unchanged"]
