@@ -404,3 +404,86 @@ def test_lapped_bad_input(tmp_path, blender_user_dirs):
     assert f"at most {r['limit']}" in r["big"] and "Smart UV" in r["big"] and r["big unchanged"]
     assert r["big seconds"] < 5.0
     assert "linked mesh" in r["linked"] and r["linked unchanged"]
+
+
+ARMATURE = (
+    SCENE_PRELUDE
+    + r"""
+import json
+tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
+tube = json.loads(open(sys.argv[4]).read())
+setup_render(res=res)
+tam = load_tam(tam_path)
+add_camera(location=(0, -5, 0), rotation=(math.pi / 2, 0, 0), ortho=res / 100.0)  # 100 px per metre
+add_sun(theta=math.radians(60), phi=math.radians(-40))
+# A tube (radius 0.5, height 2, no UV map) bound to one bone of an armature with weight 1.
+mesh = bpy.data.meshes.new("tube")
+mesh.from_pydata([tuple(p) for p in tube["positions"]], [], [tuple(t) for t in tube["triangles"]])
+mesh.shade_smooth()
+cyl = bpy.data.objects.new("tube", mesh)
+scene.collection.objects.link(cyl)
+cyl.location.x = -0.15
+cyl.tam_hatching.tam = tam
+cyl.tam_hatching.stroke_scale = 2.0
+arm_data = bpy.data.armatures.new("rig")
+rig = bpy.data.objects.new("rig", arm_data)
+scene.collection.objects.link(rig)
+bpy.context.view_layer.objects.active = rig
+bpy.ops.object.mode_set(mode="EDIT")
+bone = arm_data.edit_bones.new("bone")
+bone.head, bone.tail = (0, 0, -1), (0, 0, 1)
+bpy.ops.object.mode_set(mode="OBJECT")
+group = cyl.vertex_groups.new(name="bone")
+group.add(list(range(len(cyl.data.vertices))), 1.0, "REPLACE")
+cyl.modifiers.new("rig", "ARMATURE").object = rig
+pose = rig.pose.bones["bone"]
+result = {}
+for method in ("BOX", "LAPPED"):
+    if method == "LAPPED":
+        bpy.ops.object.select_all(action="DESELECT")
+        cyl.select_set(True)
+        bpy.context.view_layer.objects.active = cyl
+        result["unwrap"] = sorted(bpy.ops.tam.unwrap_for_hatching(method="LAPPED"))
+    pose.location = (0, 0, 0)
+    result[f"{method} rest"] = render_png(f"{out}/{method}_rest.png")
+    # The bone's local x is the world x here (the bone points up +Z): the mesh moves 0.3 m, 30 px.
+    pose.location = (0.3, 0, 0)
+    result[f"{method} moved"] = render_png(f"{out}/{method}_moved.png")
+    pose.location = (0, 0, 0)
+    cyl.location.x += 0.3  # the control: the same motion by the object's own location
+    result[f"{method} located"] = render_png(f"{out}/{method}_located.png")
+    cyl.location.x -= 0.3
+emit(result)
+"""
+)
+
+
+def test_lapped_strokes_stick_to_a_deforming_mesh(tmp_path, tmp_path_factory, blender_user_dirs):
+    res, shift = 320, 30
+    tam = tam_file(tmp_path_factory)
+    from helpers import meshes
+
+    p, t = meshes.cylinder(radius=0.5, height=2.0, nu=64, nv=40)[:2]
+    tube = tmp_path / "tube.json"
+    tube.write_text(json.dumps({"positions": p.tolist(), "triangles": t.tolist()}))
+    args = [str(tam), str(tmp_path), str(res), str(tube)]
+    r = run_bpy(ARMATURE, args=args, user_dirs=blender_user_dirs).result
+    assert r["unwrap"] == ["FINISHED"]
+    # The cylinder covers x from -0.65 to 0.35 m at rest, z from -1 to 1: pixels inside it in both frames,
+    # 4 px from its outline.
+    px = (np.arange(res) + 0.5 - res / 2) / 100.0
+    inside_x = (px > -0.65 + 0.3 + 0.04) & (px < 0.35 - 0.04)
+    inside_z = np.abs(px) < 1.0 - 0.04
+    mask = inside_z[:, None] & inside_x[None, :]
+    residual = {}
+    for method in ("BOX", "LAPPED"):
+        rest = darkness(r[f"{method} rest"])
+        carried = np.roll(rest, shift, axis=1)  # the first frame carried along by the motion
+        for motion in ("moved", "located"):
+            residual[f"{method} {motion}"] = float(
+                np.abs(darkness(r[f"{method} {motion}"]) - carried)[mask].mean()
+            )
+    print({k: round(v, 4) for k, v in residual.items()})
+    assert residual["BOX located"] < 0.01  # the measure: an exact shift where nothing swims
+    assert residual["BOX moved"] > 0.1  # the box projection reads the deformed positions: strokes swim
+    assert residual["LAPPED moved"] <= 0.02 and residual["LAPPED located"] <= 0.02
