@@ -279,11 +279,13 @@ vec2 lapped_derivative(vec2 d, vec3 dpos)
  * overlapping tile patches and octaves do (hatch_octave, hatch_at), each slot takes a share of the tone in
  * log-reflectance, 1 - d_k = (1 - d)^w_k, and the reflectances multiply, so no stroke is greyed and the
  * mean tone is kept. */
+#define LAPPED_CUT 0.15
 vec3 hatch_lapped()
 {
-  vec3 w = vec3(v_lap0.z, v_lap1.z, v_lap2.z);
-  /* Skip faint slots (their share draws next to nothing); renormalize the rest. */
-  w *= step(vec3(0.01), w);
+  /* Each weight less LAPPED_CUT, renormalized: still continuous (a slot fades out as its weight falls to
+   * the cut), but the band where a second slot is drawn narrows to where it holds more than the cut,
+   * and most of the surface draws one slot (a second costs as much as the first). */
+  vec3 w = max(vec3(v_lap0.z, v_lap1.z, v_lap2.z) - LAPPED_CUT, vec3(0.0));
   w /= max(w.x + w.y + w.z, 1e-8);
   vec3 px = dFdx(v_opos), py = dFdy(v_opos);
   vec2 s0 = stroke_xform(v_lap0.xy), s1 = stroke_xform(v_lap1.xy), s2 = stroke_xform(v_lap2.xy);
