@@ -437,22 +437,51 @@ group = cyl.vertex_groups.new(name="bone")
 group.add(list(range(len(cyl.data.vertices))), 1.0, "REPLACE")
 cyl.modifiers.new("rig", "ARMATURE").object = rig
 pose = rig.pose.bones["bone"]
+# The same 0.3 m along x by a shape key (all vertices) and by a lattice around the tube (all points).
+cyl.shape_key_add(name="Basis")
+key = cyl.shape_key_add(name="moved")
+for point in key.data:
+    point.co.x += 0.3
+key.value = 0.0
+lattice = bpy.data.objects.new("lattice", bpy.data.lattices.new("lattice"))
+scene.collection.objects.link(lattice)
+lattice.location.x, lattice.scale = -0.15, (1.5, 1.5, 2.5)
+cyl.modifiers.new("lattice", "LATTICE").object = lattice
+
+
+lattice_rest = [point.co_deform.x for point in lattice.data.points]
+
+
+def set_lattice(x):
+    for point, rest in zip(lattice.data.points, lattice_rest):
+        point.co_deform.x = rest + x / lattice.scale.x
+
+
+def set_bone(x):
+    pose.location = (x, 0, 0)  # the bone's local x is the world x here (it points up +Z)
+
+
+def set_key(x):
+    key.value = x / 0.3
+
+
+def set_location(x):
+    cyl.location.x = -0.15 + x  # the control: the object's own location
+
+
 result = {}
+motions = {"bone": set_bone, "shape key": set_key, "lattice": set_lattice, "located": set_location}
 for method in ("BOX", "LAPPED"):
     if method == "LAPPED":
         bpy.ops.object.select_all(action="DESELECT")
         cyl.select_set(True)
         bpy.context.view_layer.objects.active = cyl
         result["unwrap"] = sorted(bpy.ops.tam.unwrap_for_hatching(method="LAPPED"))
-    pose.location = (0, 0, 0)
     result[f"{method} rest"] = render_png(f"{out}/{method}_rest.png")
-    # The bone's local x is the world x here (the bone points up +Z): the mesh moves 0.3 m, 30 px.
-    pose.location = (0.3, 0, 0)
-    result[f"{method} moved"] = render_png(f"{out}/{method}_moved.png")
-    pose.location = (0, 0, 0)
-    cyl.location.x += 0.3  # the control: the same motion by the object's own location
-    result[f"{method} located"] = render_png(f"{out}/{method}_located.png")
-    cyl.location.x -= 0.3
+    for name, move in motions.items():
+        move(0.3)  # 30 px
+        result[f"{method} {name}"] = render_png(f"{out}/{method}_{name}.png")
+        move(0.0)
 emit(result)
 """
 )
@@ -479,11 +508,14 @@ def test_lapped_strokes_stick_to_a_deforming_mesh(tmp_path, tmp_path_factory, bl
     for method in ("BOX", "LAPPED"):
         rest = darkness(r[f"{method} rest"])
         carried = np.roll(rest, shift, axis=1)  # the first frame carried along by the motion
-        for motion in ("moved", "located"):
+        for motion in ("bone", "shape key", "lattice", "located"):
             residual[f"{method} {motion}"] = float(
                 np.abs(darkness(r[f"{method} {motion}"]) - carried)[mask].mean()
             )
     print({k: round(v, 4) for k, v in residual.items()})
     assert residual["BOX located"] < 0.01  # the measure: an exact shift where nothing swims
-    assert residual["BOX moved"] > 0.1  # the box projection reads the deformed positions: strokes swim
-    assert residual["LAPPED moved"] <= 0.02 and residual["LAPPED located"] <= 0.02
+    for motion in ("bone", "shape key", "lattice"):
+        # The box projection reads the deformed positions: strokes swim; the lapped patches are carried.
+        assert residual[f"BOX {motion}"] > 0.1, motion
+        assert residual[f"LAPPED {motion}"] <= 0.02, motion
+    assert residual["LAPPED located"] <= 0.02
