@@ -178,14 +178,22 @@ def _corner_uvs(layer: Any, n: int) -> np.ndarray:
     return uv.reshape(n, 2)
 
 
-def lapped_corners(mesh: Any) -> np.ndarray | None:
-    """The lapped patches' (slots, corners, 3) u, v, weight (LAPPED_ATTRIBUTES), None unless all are there."""
-    out = np.zeros((len(LAPPED_ATTRIBUTES), len(mesh.loops), 3), np.float32)
-    for k, name in enumerate(LAPPED_ATTRIBUTES):
+def has_lapped(mesh: Any) -> bool:
+    """Whether a mesh has all the lapped patches' attributes (LAPPED_ATTRIBUTES), of their kind."""
+    for name in LAPPED_ATTRIBUTES:
         attr = mesh.attributes.get(name)
         if attr is None or attr.domain != "CORNER" or attr.data_type != "FLOAT_VECTOR":
-            return None
-        attr.data.foreach_get("vector", out[k].reshape(-1))
+            return False
+    return True
+
+
+def lapped_corners(mesh: Any) -> np.ndarray | None:
+    """The lapped patches' (slots, corners, 3) u, v, weight (LAPPED_ATTRIBUTES), None unless all are there."""
+    if not has_lapped(mesh):
+        return None
+    out = np.zeros((len(LAPPED_ATTRIBUTES), len(mesh.loops), 3), np.float32)
+    for k, name in enumerate(LAPPED_ATTRIBUTES):
+        mesh.attributes[name].data.foreach_get("vector", out[k].reshape(-1))
     return out
 
 

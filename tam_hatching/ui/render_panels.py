@@ -63,7 +63,9 @@ class TAM_PT_object(_ObjectPanel, bpy.types.Panel):
         if mesh is not None:
             col.prop_search(settings, "uv_map", mesh, "uv_layers", icon="GROUP_UVS")
             layer = mesh_batches.uv_layer(mesh, settings.uv_map)
-            if layer is None:
+            if mesh_batches.has_lapped(mesh):
+                col.label(text="Lapped patches (Unwrap for Hatching): UV maps unused", icon="INFO")
+            elif layer is None:
                 col.label(text="No UV map: box projection from object coordinates", icon="INFO")
             elif settings.uv_map and layer.name != settings.uv_map:
                 col.label(text=f"No UV map '{settings.uv_map}': using '{layer.name}'", icon="ERROR")
