@@ -262,18 +262,6 @@ vec2 stroke_xform(vec2 p)
   return vec2(dot(obj.uv_xform.xy, p), dot(obj.uv_xform.zw, p));
 }
 
-/* A lapped slot's derivative of stroke space along one screen axis.  A slot's patch can change at a
- * triangle edge, and in a 2x2 pixel block across it the difference spans two patches' coordinates: a jump,
- * which would pick a coarse level and greyed strokes along the edge.  Every patch runs at the same scale
- * (the stroke scale's tiles per object unit, |grad u| within a few % of it), so the length the footprint
- * can have is known from the positions: longer is cut to it. */
-vec2 lapped_derivative(vec2 d, vec3 dpos)
-{
-  float most = 1.5 * length(obj.uv_xform.xy) * length(dpos);
-  float l = length(d);
-  return l > most ? d * (most / l) : d;
-}
-
 /* Lapped patches (unwrap.py, core/lapped.py): up to three patches overlap at a fragment, each slot with
  * its own coordinates (laid along the surface's direction field) and its weight w_k (summing to 1).  As
  * overlapping tile patches and octaves do (hatch_octave, hatch_at), each slot takes a share of the tone in
@@ -287,7 +275,8 @@ vec3 hatch_lapped()
    * and most of the surface draws one slot (a second costs as much as the first). */
   vec3 w = max(vec3(v_lap0.z, v_lap1.z, v_lap2.z) - LAPPED_CUT, vec3(0.0));
   w /= max(w.x + w.y + w.z, 1e-8);
-  vec3 px = dFdx(v_opos), py = dFdy(v_opos);
+  /* A slot's patch can change at a triangle edge, but its derivatives are not broken there: a 2x2 pixel
+   * block is shaded for one triangle, its pixels outside it from that triangle's own interpolation. */
   vec2 s0 = stroke_xform(v_lap0.xy), s1 = stroke_xform(v_lap1.xy), s2 = stroke_xform(v_lap2.xy);
   vec2 dx0 = dFdx(s0), dy0 = dFdy(s0), dx1 = dFdx(s1), dy1 = dFdy(s1), dx2 = dFdx(s2), dy2 = dFdy(s2);
   /* Only the slots with a weight, in a loop (see hatch_at). */
@@ -299,8 +288,8 @@ vec3 hatch_lapped()
   for (int i = 0; i < cnt; i++) {
     int a = i == 0 ? a0 : (i == 1 ? a1 : 2);
     vec2 s = a == 0 ? s0 : (a == 1 ? s1 : s2);
-    vec2 sx = lapped_derivative(a == 0 ? dx0 : (a == 1 ? dx1 : dx2), px);
-    vec2 sy = lapped_derivative(a == 0 ? dy0 : (a == 1 ? dy1 : dy2), py);
+    vec2 sx = a == 0 ? dx0 : (a == 1 ? dx1 : dx2);
+    vec2 sy = a == 0 ? dy0 : (a == 1 ? dy1 : dy2);
 #ifdef SCHEME_BLEND6
     /* Six-tone weights are per vertex: the slots mix linearly (see hatch_octave). */
     refl = (i == 0 ? vec3(0.0) : refl) + w[a] * hatch_at(s, sx, sy);
