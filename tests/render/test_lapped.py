@@ -225,7 +225,7 @@ def test_lapped_strokes_follow_the_form(tmp_path, tmp_path_factory, blender_user
 TONE = (
     SCENE_PRELUDE
     + r"""
-tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
+tam_path, out, res, scheme = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4]
 setup_render(res=res)
 tam = load_tam(tam_path)
 add_camera(location=(0, 0, 4), ortho=2.0)
@@ -236,6 +236,7 @@ bpy.ops.mesh.primitive_grid_add(x_subdivisions=49, y_subdivisions=49, size=2.0)
 plane = bpy.context.object
 plane.data.uv_layers.remove(plane.data.uv_layers[0])
 plane.tam_hatching.tam = tam
+plane.tam_hatching.scheme = scheme
 plane.tam_hatching.stroke_scale = 6.0
 result = {}
 for target in (0.3, 0.6):
@@ -261,10 +262,12 @@ emit(result)
 )
 
 
-def test_lapped_overlap_keeps_tone(tmp_path, tmp_path_factory, blender_user_dirs):
+@pytest.mark.parametrize("scheme", ["VOLUME", "THRESHOLD", "BLEND6"])
+def test_lapped_overlap_keeps_tone(scheme, tmp_path, tmp_path_factory, blender_user_dirs):
     res = 384
     tam = tam_file(tmp_path_factory)
-    r = run_bpy(TONE, args=[str(tam), str(tmp_path), str(res)], user_dirs=blender_user_dirs).result
+    args = [str(tam), str(tmp_path), str(res), scheme]
+    r = run_bpy(TONE, args=args, user_dirs=blender_user_dirs).result
     assert r["unwrap"] == ["FINISHED"]
     cells = np.array(r["cells"])
     # Pixel -> cell (nearest centre on the 48 x 48 grid); overlap: a cell where at every corner no slot
