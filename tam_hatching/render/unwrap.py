@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any
+from typing import Any, NamedTuple
 
 import bpy
 import numpy as np
@@ -116,9 +116,20 @@ def _stroke_angle(obj: Any, scene: Any) -> float:
     return math.radians(angle)
 
 
-def lapped_arrays(mesh: Any, tiles_per_unit: float, stroke_angle: float) -> tuple[np.ndarray, int]:
-    """The LAPPED_ATTRIBUTES values (slots, corners, 3) of a base mesh, and the patch count.  Reads the
-    mesh only; ValueError (from the core) where its geometry cannot be used.
+def _split_faces(polygons: np.ndarray, face_patch: np.ndarray) -> int:
+    """Polygons whose triangles got different slots: n-gons wider than a patch, which no single patch holds
+    whole.  Their corners are shared by their triangles and hold one triangle's slots, so the others
+    interpolate mixed patches there (strokes break up).
+    """
+    _, first, inverse = np.unique(polygons, return_index=True, return_inverse=True)
+    differs = (face_patch != face_patch[first][inverse.reshape(-1)]).any(axis=1)
+    return len(np.unique(polygons[differs]))
+
+
+def lapped_arrays(mesh: Any, tiles_per_unit: float, stroke_angle: float) -> tuple[np.ndarray, int, int]:
+    """The LAPPED_ATTRIBUTES values (slots, corners, 3) of a base mesh, the patch count and the count of
+    faces wider than a patch (``_split_faces``).  Reads the mesh only; ValueError (from the core) where its
+    geometry cannot be used.
     """
     mesh.calc_loop_triangles()
     n_tri = len(mesh.loop_triangles)
@@ -149,7 +160,7 @@ def lapped_arrays(mesh: Any, tiles_per_unit: float, stroke_angle: float) -> tupl
     # Coordinates in object units: the stroke scale turns them into tiles (stroke_xform in the shader).
     out[:, loops, :2] = np.moveaxis(lp.corner_uv, 2, 0) / tiles_per_unit
     out[:, loops, 2] = np.moveaxis(lp.corner_weight, 2, 0)
-    return out, len(lp.seeds)
+    return out, len(lp.seeds), _split_faces(polygons, lp.face_patch)
 
 
 def _write_lapped(mesh: Any, values: np.ndarray) -> None:
@@ -171,22 +182,34 @@ def remove_lapped(mesh: Any) -> None:
             mesh.attributes.remove(attr)
 
 
-def unwrap_lapped(context: Any, objects: list[Any]) -> tuple[int, int, int]:
+class LappedSummary(NamedTuple):
+    meshes: int
+    triangles: int
+    patches: int
+    split_faces: int  # faces wider than a patch (_split_faces)
+
+
+def unwrap_lapped(context: Any, objects: list[Any]) -> LappedSummary:
     """Lapped patches for ``objects`` (checked by ``unwrap_targets``): every mesh is computed before any is
-    written, so an error leaves all as they were.  Returns (meshes, triangles, patches).
+    written, so an error leaves all as they were.
     """
     results = []
     for mesh, obj in _meshes(objects).values():
         try:
-            values, patches = lapped_arrays(
+            values, patches, split = lapped_arrays(
                 mesh, obj.tam_hatching.stroke_scale, _stroke_angle(obj, context.scene)
             )
         except ValueError as exc:
             raise UnwrapError(f"'{obj.name}': {exc}{UNCHANGED}") from exc
-        results.append((mesh, values, patches))
-    for mesh, values, _ in results:
+        results.append((mesh, values, patches, split))
+    for mesh, values, _, _ in results:
         _write_lapped(mesh, values)
-    return len(results), sum(len(m.loop_triangles) for m, _, _ in results), sum(p for _, _, p in results)
+    return LappedSummary(
+        len(results),
+        sum(len(r[0].loop_triangles) for r in results),
+        sum(r[2] for r in results),
+        sum(r[3] for r in results),
+    )
 
 
 def unwrap_for_hatching(context: Any, objects: list[Any], angle_limit: float, margin: float) -> int:
@@ -291,16 +314,23 @@ class TAM_OT_unwrap_for_hatching(bpy.types.Operator):
             objects = unwrap_targets(list(context.selected_objects), MAX_LAPPED_TRIANGLES if lapped else None)
             if lapped:
                 t0 = time.perf_counter()
-                n, triangles, patches = unwrap_lapped(context, objects)
+                done = unwrap_lapped(context, objects)
         except UnwrapError as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
         if lapped:
+            n = done.meshes
             self.report(
                 {"INFO"},
-                f"Lapped patches on {n} mesh{'es' if n != 1 else ''}: {triangles} triangles, {patches} "
-                f"patches, {time.perf_counter() - t0:.1f} s",
+                f"Lapped patches on {n} mesh{'es' if n != 1 else ''}: {done.triangles} triangles, "
+                f"{done.patches} patches, {time.perf_counter() - t0:.1f} s",
             )
+            if done.split_faces:
+                self.report(
+                    {"WARNING"},
+                    f"{done.split_faces} faces are wider than a patch (large n-gons): strokes break up on "
+                    "them; triangulate or subdivide those faces and unwrap again",
+                )
             return {"FINISHED"}
         n = unwrap_for_hatching(context, objects, self.angle_limit, self.margin)
         self.report({"INFO"}, f"Unwrapped {n} mesh{'es' if n != 1 else ''} into '{UV_NAME}'")

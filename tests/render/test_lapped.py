@@ -349,6 +349,12 @@ result["messy weight sums"] = [float(w[..., 2].sum(axis=0).min()), float(w[..., 
 result["messy uv kept"] = state(messy.data)[1] == uv_before and uv_bytes(messy) == uv_data
 result["messy uv layers"] = [l.name for l in messy.data.uv_layers]
 
+# A cylinder's caps (64-gons, wider than a patch): unwrapped, with a warning (see the test).
+bpy.ops.mesh.primitive_cylinder_add(vertices=64, radius=1.0, depth=1.0, location=(0, -5, 0))
+print("-- cylinder")
+result["cylinder"] = unwrap(bpy.context.object)
+print("-- cylinder done")
+
 # A NaN position: refused, nothing changed (together with a good mesh: all or nothing).
 good = mesh_object("good", untidy["positions"][:-5], untidy["triangles"][:-4])
 bad_positions = [list(p) for p in untidy["positions"]]
@@ -394,13 +400,17 @@ def test_lapped_bad_input(tmp_path, blender_user_dirs):
     p, t, _ = meshes.untidy_mesh()
     mesh_file = tmp_path / "untidy.json"
     mesh_file.write_text(json.dumps({"positions": p.tolist(), "triangles": t.tolist()}))
-    r = run_bpy(BAD_INPUT, args=[str(tmp_path), str(mesh_file)], user_dirs=blender_user_dirs).result
+    run = run_bpy(BAD_INPUT, args=[str(tmp_path), str(mesh_file)], user_dirs=blender_user_dirs)
+    r = run.result
     print({k: v for k, v in r.items() if "seconds" in k or k in ("nan", "big", "linked")})
 
     assert r["messy"] == ["FINISHED"] and r["messy finite"]
     lo, hi = r["messy weight sums"]
     assert abs(lo - 1.0) < 1e-5 and abs(hi - 1.0) < 1e-5
     assert r["messy uv kept"] and r["messy uv layers"] == ["UVMap"]  # no map added either
+    reports = run.stdout.split("-- cylinder")
+    assert "wider than a patch" not in reports[0]  # the messy torus: no face wider than a patch
+    assert r["cylinder"] == ["FINISHED"] and "2 faces are wider than a patch" in reports[1]
 
     assert "'nan'" in r["nan"] and "NaN" in r["nan"] and "nothing was changed" in r["nan"]
     assert r["nan unchanged"]
