@@ -301,6 +301,14 @@ class TAM_OT_unwrap_for_hatching(bpy.types.Operator):
         description="Space between islands, in UV units",
     )
 
+    def draw(self, context: Any) -> None:
+        layout = self.layout
+        layout.use_property_split = True
+        layout.prop(self, "method")
+        if self.method == "SMART_UV":  # the lapped method has no use for them
+            layout.prop(self, "angle_limit")
+            layout.prop(self, "margin")
+
     @classmethod
     def poll(cls, context: Any) -> bool:
         if context.mode != "OBJECT":
