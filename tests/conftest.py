@@ -36,6 +36,10 @@ def pytest_configure(config: pytest.Config) -> None:
     for var in USER_DIR_VARS:
         os.environ.pop(var, None)
     os.environ.update(UserDirs.create(_session_user_dirs).env())
+    # Built-in and default TAMs (and their packed thresholds) are cached once for the whole run: each
+    # Blender child would otherwise generate the scenes' default TAM again (seconds each). Tests of the
+    # cache itself pass TAM_HATCHING_CACHE="" (their user folder) or a folder of their own.
+    os.environ.setdefault("TAM_HATCHING_CACHE", str(_session_user_dirs / "tam-cache"))
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:

@@ -116,7 +116,8 @@ res2 = {"files": sorted(str(p) for p in tam_assets.cache_dir().glob("*.tam"))}
 emit(res2)
 """
     )
-    run = run_bpy(code, args=[str(tmp_path)], user_dirs=blender_user_dirs)
+    # Not the run's shared cache (conftest.py): the extension's user folder.
+    run = run_bpy(code, args=[str(tmp_path)], user_dirs=blender_user_dirs, env={"TAM_HATCHING_CACHE": ""})
     res, files = run.results[0], run.results[1]["files"]
     _check(res, tmp_path)
     assert res["module"] == "bl_ext.user_default.tam_hatching.nodes.assets"

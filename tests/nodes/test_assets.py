@@ -162,7 +162,8 @@ emit(res)
 
 
 def test_builtin_tams_are_cached_in_the_user_folder(blender_user_dirs: UserDirs) -> None:
-    first = run_bpy(BUILTINS, user_dirs=blender_user_dirs).result
+    own_cache = {"TAM_HATCHING_CACHE": ""}  # not the run's shared cache (conftest.py): the user folder
+    first = run_bpy(BUILTINS, user_dirs=blender_user_dirs, env=own_cache).result
     cache = Path(first["cache"])
     # From a checkout there is no extension user folder: Blender's user data folder holds the cache,
     # never the add-on's own folder.
@@ -173,7 +174,7 @@ def test_builtin_tams_are_cached_in_the_user_folder(blender_user_dirs: UserDirs)
     assert len(first["files"]) == 1 and first["files"][0].startswith("color_stipple-t4-s32-")
     assert first["reused"] is True and "from the cache" in first["report"]
     # A second Blender finds it in the cache.
-    again = run_bpy(BUILTINS, user_dirs=blender_user_dirs).result
+    again = run_bpy(BUILTINS, user_dirs=blender_user_dirs, env=own_cache).result
     assert again["files"] == first["files"]
     assert again["info"] == first["info"]
     assert "from the cache" in again["first_report"] and "from the cache" not in first["first_report"]
