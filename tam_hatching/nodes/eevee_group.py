@@ -6,8 +6,8 @@ What it computes, per pixel, as the TAM engine's GLSL does (``glsl/hatch_frag.gl
    transform (a curve measured by Blender's colour management, ``view_curve``) to display values, Rec. 709
    luminance I; darkness d = 1 - I ** gamma, then contrast about 0.5 and offset, clamped.
 2. Level of detail without derivatives: texels of the finest level per pixel
-   rho = footprint * depth * density * stroke scale * size0 / min(4 max(|N.V|, 0.1), 1) (the engine's
-   anisotropic level of detail: the footprint's short axis up to a foreshortening of 4), where footprint
+   rho = footprint * depth * density * stroke scale * size0 / (c a) with c = max(|N.V|, 0.1) and
+   a = clamp(1 / c - 1, 1, 4) (the engine's anisotropic level of detail), where footprint
    (world units per pixel at depth 1, or per pixel for orthographic cameras) comes from drivers on the
    scene's camera
    and resolution, depth is Camera Data's View Z Depth, and density (UV units per object unit, an object
@@ -56,7 +56,7 @@ FORMAT = 1
 EEVEE_ENGINE = compat.EEVEE_ENGINE
 GROUP_PREFIX = "TAM Hatching"
 MIN_COS = 0.1  # foreshortening cap of the level of detail (silhouettes)
-MAX_ANISO = 4.0  # as hatch_frag.glsl's: foreshortening up to this is read at the footprint's short axis
+MAX_ANISO = 4.0  # as hatch_frag.glsl's (the samples its anisotropic level of detail counts at most)
 OCTAVE_WRAP = 256.0  # tiles, as hatch_frag.glsl's
 
 INPUTS = (
@@ -366,13 +366,12 @@ def build(
     )
     rho = b.math("MULTIPLY", b.math("MULTIPLY", foot.outputs[0], depth), dens.outputs["Fac"])
     rho = b.math("MULTIPLY", b.math("DIVIDE", rho, mean_scale), gin.outputs["Stroke Scale"])
-    # As the engine's anisotropic level of detail (hatch_frag.glsl): the footprint's long axis over its
-    # anisotropy, capped at MAX_ANISO, i.e. the short axis until the surface is foreshortened past it.
-    rho = b.math(
-        "DIVIDE",
-        b.math("MULTIPLY", rho, float(size0)),
-        b.math("MINIMUM", b.math("MULTIPLY", cos, MAX_ANISO), 1.0),
+    # As the engine's anisotropic level of detail (hatch_frag.glsl): the footprint's long axis (the short
+    # one over the slant) over its anisotropy less 1, that clamped to 1..MAX_ANISO.
+    aniso = b.math(
+        "MINIMUM", b.math("MAXIMUM", b.math("SUBTRACT", b.math("DIVIDE", 1.0, cos), 1.0), 1.0), MAX_ANISO
     )
+    rho = b.math("DIVIDE", b.math("DIVIDE", b.math("MULTIPLY", rho, float(size0)), cos), aniso)
     lod = b.math("ADD", b.math("LOGARITHM", b.math("MAXIMUM", rho, 1e-12), 2.0), gin.outputs["Level Bias"])
     centres = [math.log2(size0 / a.size) for a in atlases]
 

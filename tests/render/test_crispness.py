@@ -107,6 +107,10 @@ CLOSE_UP = (
     + r"""
 out, tam, schemes = sys.argv[1], load_tam(sys.argv[2]), sys.argv[3].split(",")
 setup_render(res=256)
+# The levels alone: otherwise the finest level is not drawn magnified but at a finer octave of the TAM
+# (tests/render/test_octaves.py), and nothing is cut; the cut still applies wherever a level is magnified
+# (World stroke size, a level bias, Relative stroke size on a large render).
+scene.tam_hatching.stroke_size = "WORLD"
 add_camera(ortho=2.0)
 add_sun(theta=math.acos(0.5))  # darkness 0.5
 plane = add_plane(size=2.0, tam=tam)
