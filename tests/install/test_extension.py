@@ -26,6 +26,7 @@ PLATFORMS = ["linux-x64", "linux-arm64", "macos-arm64", "macos-x64", "windows-x6
 # Lock file -> the Python its venv runs (the Python of that Blender): 5.0, 4.5 LTS, 5.3.
 LOCKS = {"requirements.txt": "3.11", "requirements-bpy45.txt": "3.11", "requirements-bpy53.txt": "3.13"}
 BPY53_EXTRA_DEPS = {"attrs", "cattrs", "typing-extensions"}  # what bpy 5.3 needs beyond bpy 5.0's needs
+SUITE_RUNNER = {"pytest-xdist", "execnet"}  # the whole suite runs on .venv53 in two workers (scripts/test)
 
 # Blender-side code: what of the add-on is present in bpy right now.
 LEAK_PROBE = """
@@ -232,8 +233,8 @@ def test_locks_agree_with_each_other_and_the_manifest(blender_ext: ModuleType) -
     assert {k: newest.get(k) for k in runtime} == runtime, (
         "requirements-bpy53.txt differs on a shared package"
     )
-    assert set(newest) - set(lts) == BPY53_EXTRA_DEPS, (
-        "requirements-bpy53.txt: no dev tools, only what bpy needs"
+    assert set(newest) - set(lts) == BPY53_EXTRA_DEPS | SUITE_RUNNER, (
+        "requirements-bpy53.txt: no dev tools, only what bpy and the suite's two workers need"
     )
     assert all(newest[k] == dev[k] for k in set(newest) & set(dev)), "one version of a package in all locks"
     for tool in ("pillow", "pytest"):
