@@ -186,9 +186,9 @@ vec3 hatch_octave(vec2 st, vec2 axis, int n, float lod, float rho, int pin)
 #define OCTAVE_WRAP 256.0 /* tiles (octave_st) */
 
 /* The blend weight of the second octave over an octave's step x in [0, 1): over the whole step (not its
- * middle half, as the levels blend in level_of), since the octaves share no strokes: a steeper ramp swaps
- * strokes faster as the camera moves (at 1 % closer, up to 0.05 of a 16 px block's darkness against 0.01
- * in a level blend). */
+ * middle half, as the levels blend in level_of), since the octaves share no strokes and a steeper ramp
+ * swaps them faster as the camera moves (1 % closer changed a 16 px block's darkness by up to 0.048 over
+ * the middle half, 0.038 over the whole step, 0.012 in a level blend). */
 float octave_ramp(float x)
 {
   return clamp(x, 0.0, 1.0);
@@ -196,7 +196,7 @@ float octave_ramp(float x)
 
 /* Octave k's place in stroke space: st itself at k = 0 (the levels' own octave, as inside the range);
  * else st wrapped before scaling (an octave 2^k finer would otherwise lose its texels to float precision)
- * and offset at random, so two octaves do not show the same strokes at two sizes.  The wrap is centred on
+ * and offset, so two octaves do not show the same strokes at two sizes.  The wrap is centred on
  * 0, where a box projection's object coordinates cross it: the patches (tile_cells) are not periodic, so
  * a wrap shows as a seam, here only 128 tiles from the origin. */
 vec2 octave_st(vec2 st, float k)
