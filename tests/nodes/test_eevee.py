@@ -17,6 +17,7 @@ import pytest
 from helpers.blender import run_bpy
 from helpers.render_scene import (
     SCENE_PRELUDE,
+    blur,
     darkness,
     enlarged,
     read_png,
@@ -74,25 +75,15 @@ def links_of(mat):
 )
 
 
-def gaussian_blur(a: np.ndarray, sigma: float) -> np.ndarray:
-    r = int(np.ceil(3 * sigma))
-    x = np.arange(-r, r + 1)
-    k = np.exp(-(x**2) / (2 * sigma**2))
-    k /= k.sum()
-    a = np.pad(a, r, mode="edge")
-    a = np.apply_along_axis(lambda v: np.convolve(v, k, "valid"), 0, a)
-    return np.apply_along_axis(lambda v: np.convolve(v, k, "valid"), 1, a)
-
-
 def tone_error(path: str, reference: str, mask: np.ndarray) -> float:
     """Mean |blurred darkness difference| over the mask; the blur is normalised by the blurred mask, so
     what lies off the surfaces (background, other engines' paper) does not leak in.
     """
     sigma = 0.015 * mask.shape[1]
     m = mask.astype(np.float64)
-    norm = np.maximum(gaussian_blur(m, sigma), 1e-6)
-    a = gaussian_blur(darkness(path) * m, sigma) / norm
-    b = gaussian_blur(darkness(reference) * m, sigma) / norm
+    norm = np.maximum(blur(m, sigma), 1e-6)
+    a = blur(darkness(path) * m, sigma) / norm
+    b = blur(darkness(reference) * m, sigma) / norm
     return float(np.abs(a - b)[mask].mean())
 
 
@@ -101,7 +92,7 @@ def stroke_correlation(path: str, reference: str, mask: np.ndarray, shift: int =
     reference's moved `shift` px to the right (a control: the same strokes elsewhere).
     """
     a, b = darkness(path), np.roll(darkness(reference), shift, axis=1)
-    a, b = a - gaussian_blur(a, 2.0), b - gaussian_blur(b, 2.0)
+    a, b = a - blur(a, 2.0), b - blur(b, 2.0)
     a, b = a[mask] - a[mask].mean(), b[mask] - b[mask].mean()
     return float((a * b).sum() / np.sqrt((a * a).sum() * (b * b).sum()))
 
