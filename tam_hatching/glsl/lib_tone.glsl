@@ -246,30 +246,6 @@ float modulation_at(vec2 muv, vec2 dx, vec2 dy)
   return mix(1.0, lum, obj.modulation.x);
 }
 
-/* One sampler per level (sampler3D for the volume, 2D arrays otherwise): the same lookup either way. */
-vec4 fetch_level(int l, vec3 q)
-{
-#if N_LEVELS > 0
-  if (l == 0) return textureLod(tam0, q, 0.0);
-#endif
-#if N_LEVELS > 1
-  if (l == 1) return textureLod(tam1, q, 0.0);
-#endif
-#if N_LEVELS > 2
-  if (l == 2) return textureLod(tam2, q, 0.0);
-#endif
-#if N_LEVELS > 3
-  if (l == 3) return textureLod(tam3, q, 0.0);
-#endif
-#if N_LEVELS > 4
-  if (l == 4) return textureLod(tam4, q, 0.0);
-#endif
-#if N_LEVELS > 5
-  if (l == 5) return textureLod(tam5, q, 0.0);
-#endif
-  return vec4(1.0);
-}
-
 /* Tiles carry a one-texel wrapped border, so clamp-to-edge filtering still wraps. */
 float level_size(int l)
 {
@@ -282,8 +258,23 @@ float level_lod(int l)
   return l < 4 ? obj.level_lod_a[l] : obj.level_lod_b[l - 4];
 }
 
+/* Level l's tile at t in [0, 1) (edge taps may stray a little beyond): coordinates in the atlas of all
+ * levels (gpu_textures.atlas_origins: the finest at the left, the others stacked in a column to its right),
+ * kept within the level's own texels as clamp-to-edge kept a texture of its own. */
 vec2 tile_coord(int l, vec2 t)
 {
   float s = level_size(l);
-  return (t * s + 1.0) / (s + 2.0);
+  vec2 p = clamp(t * s + 1.0, vec2(0.5), vec2(s + 1.5));
+  if (l > 0) {
+    p.x += level_size(0) + 2.0;
+    for (int j = 1; j < l; j++) {
+      p.y += level_size(j) + 2.0;
+    }
+  }
+  return p / vec2(textureSize(tam_atlas, 0).xy);
+}
+
+vec4 fetch_tam(vec2 p, float z)
+{
+  return textureLod(tam_atlas, vec3(p, z), 0.0);
 }

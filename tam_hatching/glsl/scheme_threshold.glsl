@@ -6,10 +6,10 @@
 float ink_at(int l, vec2 t, float d)
 {
   vec2 p = tile_coord(l, t);
-  vec4 x0 = fetch_level(l, vec3(p, 0.0));
-  vec4 x1 = fetch_level(l, vec3(p, 1.0));
-  vec4 h0 = fetch_level(l, vec3(p, 2.0));
-  vec4 h1 = fetch_level(l, vec3(p, 3.0));
+  vec4 x0 = fetch_tam(p, 0.0);
+  vec4 x1 = fetch_tam(p, 1.0);
+  vec4 h0 = fetch_tam(p, 2.0);
+  vec4 h1 = fetch_tam(p, 3.0);
   return clamp(dot(h0, step(x0, vec4(d))) + dot(h1.xyz, step(x1.xyz, vec3(d))), 0.0, 1.0);
 }
 

@@ -1,7 +1,10 @@
 """Upload of packed TAMs to GPU textures, cached by TAM content.
 
 Python-made GPU textures are linearly filtered, clamp-to-edge and have one mip level, so:
-- every level is its own texture and the shader picks and blends levels from UV derivatives;
+- the shader picks and blends levels from UV derivatives; all levels lie in one texture, an atlas
+  (``atlas_origins``: the finest at the left, the others stacked in a column to its right), since a
+  sampler per level costs every lookup all of them on a SIMD rasterizer (llvmpipe runs every branch of
+  the shader's choice of sampler: the demo's frame took 1.8x as long);
 - every tile gets a one-texel border copied from the opposite edge ("wrap padding"), so bilinear
   filtering with clamp-to-edge still wraps around the tile: the shader samples at (t * s + 1) / (s + 2);
 - rows are flipped: TAM image row 0 is the top of the tile (v = 1), texture row 0 is v = 0.
@@ -35,6 +38,35 @@ def wrap_pad(a: np.ndarray, h_axis: int, w_axis: int) -> np.ndarray:
     return np.pad(a, pad, mode="wrap")
 
 
+def atlas_origins(sizes: list[tuple[int, int]]) -> tuple[list[tuple[int, int]], tuple[int, int]]:
+    """Where each of ``sizes`` ((width, height), borders included) lies in an atlas: the first at the origin,
+    the rest stacked from the bottom in a column to its right; (origins (x, y), (atlas width, height)).
+    lib_tone.glsl (tile_coord, modulation_level) reads this layout.
+    """
+    origins = [(0, 0)]
+    x, y = sizes[0][0], 0
+    for _w, h in sizes[1:]:
+        origins.append((x, y))
+        y += h
+    col_w = max((w for w, _h in sizes[1:]), default=0)
+    return origins, (x + col_w, max(sizes[0][1], y))
+
+
+def atlas(levels: list[np.ndarray], h_axis: int, w_axis: int, fill: float = 0.0) -> np.ndarray:
+    """``levels`` (equal but for their two spatial axes) in one array, as ``atlas_origins`` lays them."""
+    sizes = [(a.shape[w_axis], a.shape[h_axis]) for a in levels]
+    origins, (w, h) = atlas_origins(sizes)
+    shape = list(levels[0].shape)
+    shape[h_axis], shape[w_axis] = h, w
+    out = np.full(shape, fill, levels[0].dtype)
+    for a, (x0, y0) in zip(levels, origins, strict=True):
+        idx = [slice(None)] * a.ndim
+        idx[h_axis] = slice(y0, y0 + a.shape[h_axis])
+        idx[w_axis] = slice(x0, x0 + a.shape[w_axis])
+        out[tuple(idx)] = a
+    return out
+
+
 def _flip_rows(a: np.ndarray, h_axis: int) -> np.ndarray:
     return np.flip(a, axis=h_axis)
 
@@ -60,18 +92,19 @@ def volume_arrays(vp: Any) -> list[np.ndarray]:
     return out
 
 
-def tone_lut(level_tones: list[np.ndarray], size: int = LUT_SIZE) -> np.ndarray:
+def tone_lut(level_tones: list[np.ndarray], size: int = LUT_SIZE, depth: int | None = None) -> np.ndarray:
     """(L, size) float32: for darkness d = j / (size - 1), the r coordinate of each level's volume.
 
-    Level l has D = T_l + 1 slices (paper first), slice centres at (k + 0.5) / D.  r is piecewise linear
-    through (0, centre of paper) and (tone_i, centre of slice i + 1), and clamps at the darkest slice:
-    r hits every slice centre exactly at its tone (Webb 2002's border-interpolation correction).
+    Level l has T_l + 1 slices (paper first) of the atlas's D (``depth``, default T_l + 1), slice centres
+    at (k + 0.5) / D.  r is piecewise linear through (0, centre of paper) and (tone_i, centre of slice
+    i + 1), and clamps at the level's darkest slice: r hits every slice centre exactly at its tone (Webb
+    2002's border-interpolation correction).
     """
     d = np.linspace(0.0, 1.0, size)
     rows = []
     for tones in level_tones:
         knots = pack.tone_knots(tones)
-        rows.append(np.interp(d, knots, (np.arange(len(knots)) + 0.5) / len(knots)))
+        rows.append(np.interp(d, knots, (np.arange(len(knots)) + 0.5) / (depth or len(knots))))
     return np.asarray(rows, dtype=np.float32)
 
 
@@ -104,7 +137,7 @@ class TamTextures:
 
     scheme: str
     sizes: tuple[int, ...]
-    textures: list[Any]  # one per level
+    atlas: Any  # every level (atlas_origins): 3D (tone on the third axis) or a 2D array (layers)
     is_color: bool = False
     lut: Any = None  # VOLUME: (LUT_SIZE x L) R32F darkness -> r
     edge_tones: np.ndarray | None = None  # VOLUME, THRESHOLD: (levels, EDGE_SAMPLES) lookup tones close up
@@ -113,8 +146,7 @@ class TamTextures:
     extra: dict[str, Any] = field(default_factory=dict)
 
     def bind(self, shader: Any) -> None:
-        for i, tex in enumerate(self.textures):
-            shader.uniform_sampler(f"tam{i}", tex)
+        shader.uniform_sampler("tam_atlas", self.atlas)
         if self.lut is not None:
             shader.uniform_sampler("tone_lut", self.lut)
 
@@ -155,23 +187,25 @@ def build_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -
         vp = pack.volume(tam, layout)
         arrays = volume_arrays(vp)
         color = vp.levels[0].shape[-1] == 3
-        texs = []
-        nbytes = 0
-        for a in arrays:
-            if color:
-                a = np.concatenate([a, np.ones((*a.shape[:-1], 1), np.float32)], axis=-1)
-                texs.append(_texture(a, "RGBA8", "3D"))
-                nbytes += a.size
-            else:
-                texs.append(_texture(a[..., 0], "R8", "3D"))
-                nbytes += a[..., 0].size
-        lut = tone_lut(volume_tones(vp))
+        # Levels of fewer slices (the paper layout) repeat their darkest: the tone LUT stops at it.
+        depth = max(a.shape[0] for a in arrays)
+        arrays = [np.concatenate([a, np.repeat(a[-1:], depth - len(a), axis=0)]) for a in arrays]
+        vol = atlas(arrays, 1, 2, fill=1.0)
+        del arrays
+        if color:
+            vol = np.concatenate([vol, np.ones((*vol.shape[:-1], 1), np.float32)], axis=-1)
+            tex = _texture(vol, "RGBA8", "3D")
+        else:
+            vol = vol[..., 0]
+            tex = _texture(vol, "R8", "3D")
+        nbytes = vol.size
+        lut = tone_lut(volume_tones(vp), depth=depth)
         # Colour TAMs are not cut close up (lib_edge.glsl).
         edge = None if color else pack_cache.volume_edge_tones(tam, vp, folder=_pack_folder())
         return TamTextures(
             "VOLUME",
             tuple(tam.sizes),
-            texs,
+            tex,
             is_color=color,
             lut=_texture(lut, "R32F", "2D"),
             edge_tones=edge,
@@ -179,25 +213,23 @@ def build_textures(tam: Tam, scheme: str, layout: str = "full", seed: int = 0) -
         )
     if scheme == "THRESHOLD":
         tp = pack_cache.thresholds(tam, seed=seed, folder=_pack_folder())
-        arrays = threshold_arrays(tp)
-        texs = [_texture(a, "RGBA8", "ARRAY") for a in arrays]
+        arr = atlas(threshold_arrays(tp), 1, 2)
         return TamTextures(
             "THRESHOLD",
             tuple(tam.sizes),
-            texs,
+            _texture(arr, "RGBA8", "ARRAY"),
             edge_tones=np.asarray(tp.edge_tones, np.float32),
-            gpu_bytes=sum(a.size for a in arrays),
+            gpu_bytes=arr.size,
         )
     if scheme == "BLEND6":
         sp = pack_cache.six_tone(tam, folder=_pack_folder())
-        arrays = six_arrays(sp)
-        texs = [_texture(a, "RGBA8", "ARRAY") for a in arrays]
+        arr = atlas(six_arrays(sp), 1, 2, fill=1.0)
         # Weights blend toward the darkness the six images really have (finest level).
         grey = np.concatenate([np.moveaxis(sp.levels[0][0], -1, 0), np.moveaxis(sp.levels[0][1], -1, 0)])
         tones = slice_darkness(grey[..., None])
         tones = np.maximum.accumulate(np.maximum(tones, 1e-4)) + np.arange(6) * 1e-6
         return TamTextures(
-            "BLEND6", tuple(tam.sizes), texs, six_tones=tones, gpu_bytes=sum(a.size for a in arrays)
+            "BLEND6", tuple(tam.sizes), _texture(arr, "RGBA8", "ARRAY"), six_tones=tones, gpu_bytes=arr.size
         )
     raise ValueError(f"unknown scheme {scheme!r}")
 
@@ -244,16 +276,7 @@ def modulation_pyramid(lum: np.ndarray) -> np.ndarray:
         smaller = Image.fromarray(levels[-1]).resize((w, h), Image.Resampling.BOX)
         levels.append(np.asarray(smaller, np.float32))
         k += 1
-    col_w = (levels[1].shape[1] + 2) if len(levels) > 1 else 0
-    col_h = sum(lv.shape[0] + 2 for lv in levels[1:])
-    atlas = np.zeros((max(h0 + 2, col_h), w0 + 2 + col_w), np.float32)
-    atlas[: h0 + 2, : w0 + 2] = np.pad(lum, 1, mode="wrap")
-    y = 0
-    for lv in levels[1:]:
-        h, w = lv.shape
-        atlas[y : y + h + 2, w0 + 2 : w0 + 4 + w] = np.pad(lv, 1, mode="wrap")
-        y += h + 2
-    return atlas
+    return atlas([np.pad(lv, 1, mode="wrap") for lv in levels], 0, 1)
 
 
 def modulation_levels(width: int, height: int) -> int:

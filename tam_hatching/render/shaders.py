@@ -281,15 +281,14 @@ def _hatch_info(
 
     info.uniform_buf(1, "ObjectData", "obj")
 
-    kind = "FLOAT_3D" if scheme == "VOLUME" else "FLOAT_2D_ARRAY"
-    for i in range(n_levels):
-        info.sampler(i, kind, f"tam{i}")
-    info.sampler(n_levels, "FLOAT_2D", "shadow_map")
-    info.sampler(n_levels + 1, "FLOAT_2D", "modulation_image")
-    info.sampler(n_levels + 2, "FLOAT_2D", "display_curve")
+    # Every level in one atlas (gpu_textures.atlas_origins): one sampler, not one per level.
+    info.sampler(0, "FLOAT_3D" if scheme == "VOLUME" else "FLOAT_2D_ARRAY", "tam_atlas")
+    info.sampler(1, "FLOAT_2D", "shadow_map")
+    info.sampler(2, "FLOAT_2D", "modulation_image")
+    info.sampler(3, "FLOAT_2D", "display_curve")
     if alpha_image:
         info.define("ALPHA_IMAGE", "1")
-        info.sampler(n_levels + 3, "FLOAT_2D", "alpha_image")
+        info.sampler(4, "FLOAT_2D", "alpha_image")
     if modulation:
         info.define("MODULATION", "1")
     if opaque:
@@ -299,7 +298,7 @@ def _hatch_info(
         info.define("EDGE_INK", f"{pack.EDGE_INK:.3f}")
         info.define("EDGE_SAMPLES", str(pack.EDGE_SAMPLES))
     if scheme == "VOLUME":
-        info.sampler(n_levels + 4, "FLOAT_2D", "tone_lut")
+        info.sampler(5, "FLOAT_2D", "tone_lut")
     _surface_constants(info)
     info.push_constant("FLOAT", "holdout")
 

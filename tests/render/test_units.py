@@ -169,6 +169,49 @@ def test_volume_arrays_paper_slice_flip_and_wrap(small_tam):
     assert np.array_equal(vols[0][4, 1:-1, 0, 0], inner[:, -1])
 
 
+def _tile_origin(sizes: tuple[int, ...], level: int) -> tuple[int, int]:
+    """Where lib_tone.glsl's tile_coord looks for a level in the TAM atlas (same arithmetic)."""
+    if level == 0:
+        return 0, 0
+    return sizes[0] + 2, sum(s + 2 for s in sizes[1:level])
+
+
+@pytest.fixture(scope="module")
+def three_levels():
+    return generate("hatch", tones=15, sizes=(32, 16, 8), seed=3)
+
+
+def test_tam_atlas_is_where_the_shader_reads_it(three_levels):
+    """Every level in one texture: each level's bordered tile lies where tile_coord reads it, whole, and
+    nothing else is there but blank paper.
+    """
+    vp = pack.volume(three_levels, "full")
+    vols = gpu_textures.volume_arrays(vp)
+    atlas = gpu_textures.atlas(vols, 1, 2, fill=1.0)
+    sizes = tuple(three_levels.sizes)
+    assert atlas.shape[1:3] == (sizes[0] + 2, sizes[0] + sizes[1] + 4)
+    for level, vol in enumerate(vols):
+        x, y = _tile_origin(sizes, level)
+        n = sizes[level] + 2
+        assert np.array_equal(atlas[:, y : y + n, x : x + n], vol)
+    covered = sum((s + 2) ** 2 for s in sizes)
+    assert np.count_nonzero(atlas[1] != 1.0) <= covered  # the rest is blank
+
+
+def test_tone_lut_of_a_shallower_level_stays_in_its_slices(three_levels):
+    """The paper layout's levels have fewer slices than the atlas is deep: their r stops at their own
+    darkest slice, never reaching the repeated ones above.
+    """
+    vp = pack.volume(three_levels, "paper")
+    tones = gpu_textures.volume_tones(vp)
+    depth = max(len(t) for t in tones) + 1
+    assert len({len(t) for t in tones}) > 1
+    lut = gpu_textures.tone_lut(tones, size=257, depth=depth)
+    for level, t in enumerate(tones):
+        assert lut[level, 0] == pytest.approx(0.5 / depth)
+        assert lut[level, -1] == pytest.approx((len(t) + 0.5) / depth, abs=1e-6)
+
+
 def _shader_origin(base_w: int, base_h: int, k: int) -> tuple[int, int]:
     """Where lib_tone.glsl's modulation_level looks for level k (same arithmetic)."""
     if k == 0:
