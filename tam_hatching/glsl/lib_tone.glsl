@@ -191,18 +191,20 @@ float darkness_from_light(float light, float mod_factor)
 }
 
 /* Darkness of a surface point under either model (light from lights_at, shadows included). */
-vec3 emission_at(float slot)
+/* rgb: the light a slot's material gives off; w: the share of the lamps' light its surface shows (a metal
+ * or glass shows the world it reflects or lets through, not a lamp's diffuse light: scene_shading). */
+vec4 emission_at(float slot)
 {
-  return obj.slot_emission[clamp(int(slot + 0.5), 0, MAX_SLOTS - 1)].rgb;
+  return obj.slot_emission[clamp(int(slot + 0.5), 0, MAX_SLOTS - 1)];
 }
 
-float tone_at(vec3 N, vec3 light, vec3 albedo, float mod_factor, vec3 emission)
+float tone_at(vec3 N, vec3 light, vec3 albedo, float mod_factor, vec4 emission)
 {
   if (scene.info.w < 0.5) {
     return darkness_from_light(light.g, mod_factor);
   }
-  vec3 E = light + world_at(N) + vec3(obj.tone_params.w);
-  vec3 shown = display_of(albedo * mod_factor * E + emission);
+  vec3 E = light * emission.w + world_at(N) + vec3(obj.tone_params.w);
+  vec3 shown = display_of(albedo * mod_factor * E + emission.rgb);
   return tone_curve(1.0 - clamp(dot(shown, vec3(0.2126, 0.7152, 0.0722)), 0.0, 1.0));
 }
 

@@ -296,6 +296,7 @@ class Drawer:
             slot_albedo=shading.slot_albedo if shading is not None else None,
             slot_add=shading.slot_add if shading is not None else None,
             slot_emission=shading.slot_emission if shading is not None else None,
+            slot_lamp_share=shading.slot_lamp_share if shading is not None else None,
             albedo=albedo_kind,
             albedo_coords=coords,
             checker_scale=texture.checker if albedo_kind else 0.0,

@@ -89,6 +89,7 @@ class ObjectShading:
     slot_albedo: np.ndarray  # (k, 4): rgb, w = times the texture
     slot_add: np.ndarray  # (k, 3)
     slot_emission: np.ndarray | None = None  # (k, 3) scene-linear, None: none
+    slot_lamp_share: np.ndarray | None = None  # (k,) share of the lamps' light shown, None: all
     texture: scene_shading.Texture = scene_shading.NO_TEXTURE
     notes: list[str] | None = None
 
@@ -104,14 +105,15 @@ def object_shading(obj: Any, s: Any) -> ObjectShading:
     albedo = np.zeros((len(mats), 4))
     add = np.zeros((len(mats), 3))
     emission = np.zeros((len(mats), 3))
-    out = ObjectShading(albedo, add, slot_emission=emission, notes=[])
+    lamp = np.ones(len(mats))
+    out = ObjectShading(albedo, add, slot_emission=emission, slot_lamp_share=lamp, notes=[])
     # The modulation image takes the one sampler: an image then gives its slots their tint alone.
     override = s.modulation_image is not None
     for i, mat in enumerate(mats):
         a = scene_shading.material_albedo(mat)
         if a.note:
             out.notes.append(a.note)
-        albedo[i, :3], add[i], emission[i] = a.color, a.add, a.emission
+        albedo[i, :3], add[i], emission[i], lamp[i] = a.color, a.add, a.emission, a.lamp_share
         if not a.texture or (override and a.texture.image is not None):
             continue
         if not out.texture:

@@ -73,6 +73,9 @@ class Albedo:
     add: tuple[float, float, float] = (0.0, 0.0, 0.0)
     texture: Texture = NO_TEXTURE
     emission: tuple[float, float, float] = (0.0, 0.0, 0.0)  # light the surface gives off (scene-linear)
+    # The share of the lamps' light the surface shows: a Principled BSDF's metal and glass show the world
+    # they reflect or let through (their diffuse part gets the lamps' light; principled_lamp_share).
+    lamp_share: float = 1.0
     note: str = ""
 
     def tinted(self, k: np.ndarray, add: np.ndarray) -> Albedo:
@@ -317,6 +320,7 @@ def material_albedo(mat: Any) -> Albedo:
         )
         return fallback
     if node.type == "BSDF_PRINCIPLED":
+        result.lamp_share = principled_lamp_share(node)
         emission = _emission(node, ("Emission Color", "Emission"), "Emission Strength")
         if emission is None:
             result.note = f"material '{mat.name}': emission not read (a texture?), left out"
@@ -327,6 +331,32 @@ def material_albedo(mat: Any) -> Albedo:
         result = result.tinted(np.full(3, weight), np.zeros(3))
         result.emission = emission
     return result
+
+
+def _constant(node: Any, *names: str, default: float = 0.0) -> float:
+    """A float input's value in [0, 1] where it is not linked (``default`` where it is, or missing)."""
+    sock = _input(node, *names)
+    if sock is None or sock.is_linked:
+        return default
+    value = float(sock.default_value)
+    return float(np.clip(value, 0.0, 1.0)) if np.isfinite(value) else default
+
+
+def principled_lamp_share(node: Any) -> float:
+    """The share of the lamps' light a Principled BSDF's surface shows, as a diffuse surface would:
+    (1 - metallic) x (1 - transmission) for its diffuse part, plus metallic x roughness^2.  EEVEE shows
+    glass as the world it lets through and a metal as the world it reflects (with a uniform world, base
+    colour x the world's light, as a diffuse surface lit by the world alone), plus the lamps' glossy lobe,
+    which spreads over more of a rougher metal.  Measured on a sphere under a sun and a grey world (AgX),
+    mean display luminance against EEVEE's: metal at roughness 0.5 0.591 against 0.589 (0.687 with the
+    lamps' full share), at 0.9 0.668 against 0.641, half metal 0.647 against 0.652, glass 0.520 against
+    0.521.  Coat, sheen, specular and subsurface moved EEVEE's tone there by 0.006 or less: not read.
+    Linked factors count as 0 (roughness as 0.5).
+    """
+    metallic = _constant(node, "Metallic")
+    transmission = _constant(node, "Transmission Weight", "Transmission")
+    rough = _constant(node, "Roughness", default=0.5)
+    return (1.0 - metallic) * (1.0 - transmission) + metallic * rough**2
 
 
 def _emission(node: Any, color_names: tuple[str, ...], strength_name: str) -> Vec3 | None:

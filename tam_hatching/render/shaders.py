@@ -173,6 +173,7 @@ def pack_object_data(
     slot_albedo: Any = None,
     slot_add: Any = None,
     slot_emission: Any = None,
+    slot_lamp_share: Any = None,
     albedo: str = "",
     albedo_coords: tuple[bool, Any, Any] | None = None,
     checker_scale: float = 0.0,
@@ -186,6 +187,8 @@ def pack_object_data(
     ``slot_albedo``: (k, 4) per material slot (rgb base colour, w: 1 = times the albedo image),
     ``slot_add``: (k, 3) added after the image; default: Blender's grey 0.8 in every slot.
     ``slot_emission``: (k, 3) light given off (scene-linear); default none.
+    ``slot_lamp_share``: (k,) the share of the lamps' light each slot's surface shows (scene_shading's
+    Albedo.lamp_share); default 1.
     ``albedo``: "image" (bound to the modulation sampler), "checker" (Blender's Checker Texture of scale
     ``checker_scale``) or "" (none), looked up at ``(source - lo) * inv`` with ``albedo_coords`` = (source
     is the object position, else (UV, 0); lo; inv), see ``pipeline.albedo_coords``.
@@ -219,7 +222,9 @@ def pack_object_data(
     data[80:83] = inv
     data[84 : 84 + 4 * MAX_SLOTS] = _per_slot(slot_albedo, columns=4, rgb=0.8).ravel()
     data[84 + 4 * MAX_SLOTS : 84 + 8 * MAX_SLOTS] = _per_slot(slot_add).ravel()
-    data[84 + 8 * MAX_SLOTS : 84 + 12 * MAX_SLOTS] = _per_slot(slot_emission).ravel()
+    emission = _per_slot(slot_emission)
+    emission[:, 3] = _per_slot(slot_lamp_share, columns=1, rgb=1.0)[:, 0]
+    data[84 + 8 * MAX_SLOTS : 84 + 12 * MAX_SLOTS] = emission.ravel()
     end = 84 + 12 * MAX_SLOTS
     data[end : end + 4] = tile_vary
     data[end + 4] = 1.0 if octaves else 0.0

@@ -266,6 +266,17 @@ def emissive_scene():
     light("SUN", direction=(0.3, 0.5, -0.8), energy=2.0)
 
 
+def principled_scene(**inputs):
+    """A Principled BSDF sphere under a sun and a grey world: EEVEE shows its metal and glass as the world
+    they reflect or let through, not as the sun's diffuse light."""
+    new_scene("AgX", world=(0.3, 0.3, 0.3))
+    m, b = diffuse("principled", (0.8, 0.8, 0.8), principled=True)
+    for k, v in inputs.items():
+        b.inputs[k].default_value = v
+    sphere_on_floor(sphere_mat=m)
+    light("SUN", direction=(0.3, 0.5, -0.8), energy=3.0)
+
+
 def backface_scene():
     """Planes seen from behind (one mirrored by a negative scale), lit from the camera's side."""
     new_scene("Standard", world=(0.05, 0.05, 0.05))
@@ -300,6 +311,8 @@ BUILDERS = {
     "textured": textured_scene,
     "procedural": procedural_scene,
     "emissive": emissive_scene,
+    "metal": lambda: principled_scene(Metallic=1.0),
+    "glass": lambda: principled_scene(**{"Transmission Weight": 1.0}),
     "backface": backface_scene,
     "exposure_plus1": lambda: exposure_scene(1.0),
     "exposure_minus1": lambda: exposure_scene(-1.0),
@@ -347,7 +360,7 @@ def object_failures(eevee_png: str, lum_tam: np.ndarray, ids: np.ndarray) -> dic
 GROUPS = {
     "suns": "sun_standard_0,sun_standard_40,sun_standard_70,sun_agx_0,sun_agx_40,sun_agx_70",
     "lights": "point,spot,area,world,environment,environment_turned",
-    "materials": "coloured,textured,procedural,emissive,backface,exposure_plus1,exposure_minus1",
+    "materials": "coloured,textured,procedural,emissive,metal,glass,backface,exposure_plus1,exposure_minus1",
 }
 
 
