@@ -14,7 +14,10 @@ What it computes, per pixel, as the TAM engine's GLSL does (``glsl/hatch_frag.gl
    custom property, divided by the object's mean scale) is computed by ``eevee_materials``. Levels blend as
    hat functions of log2(rho) around log2(size0 / size_l), as the GLSL's two-level blend.  Stroke space
    starts at the engine's per-object tile offset (an object custom property, ``TILE_PROP``, from *Break
-   Repetition* and *Tile Seed*); the engine's UV-island offsets and patches are not built here.
+   Repetition* and *Tile Seed*); the engine's UV-island offsets and tile patches are not built here.
+   Lapped patches (Unwrap for Hatching's ``TAM_lapped_0..2`` attributes) take the place of the Vector
+   input where a mesh has them: each slot is read at its own coordinates and takes its share of the tone
+   in log-reflectance, as the engine's hatch_lapped.
    Beyond the levels' range the TAM is read at octaves st x 2^k, two blended, as the engine's infinite
    zoom (hatch_frag.glsl).
 3. The TAM: per level an atlas of all tone slices (``tam_images``); a float curve per level maps darkness to
@@ -25,8 +28,9 @@ What it computes, per pixel, as the TAM engine's GLSL does (``glsl/hatch_frag.gl
    that colour. Paper and Ink are colour sockets (scene-linear, as Blender shows them); they are shown as
    their sRGB-encoded display values.
 
-Eight image lookups a pixel (two slices x every level; levels out of reach weigh 0), which keeps the group
-to one image per level and no 3D textures. Cycles has no Shader to RGB: the group is for EEVEE only.
+Image lookups a pixel: two slices x every level (levels out of reach weigh 0) x two octaves x three lapped
+slots, which keeps the group to one image per level and no 3D textures. Cycles has no Shader to RGB: the
+group is for EEVEE only.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ import numpy as np
 from .. import compat
 from ..core import pack
 from ..core.generate import DEFAULT_STROKE_SCALE
+from ..render.mesh_batches import LAPPED_ATTRIBUTES
 from ..render.view import STROKE_SIZE_HEIGHT, stroke_size_factor
 from . import view_curve
 
@@ -58,6 +63,7 @@ GROUP_PREFIX = "TAM Hatching"
 MIN_COS = 0.1  # foreshortening cap of the level of detail (silhouettes)
 MAX_ANISO = 4.0  # as hatch_frag.glsl's (the samples its anisotropic level of detail counts at most)
 OCTAVE_WRAP = 256.0  # tiles, as hatch_frag.glsl's
+LAPPED_CUT = 0.15  # as hatch_frag.glsl's (hatch_lapped)
 
 INPUTS = (
     # name, socket type, default, (min, max)
@@ -341,20 +347,45 @@ def build(
     )
     dark = d
 
-    # 2. Stroke space and level of detail.
-    rot = b.node("ShaderNodeVectorRotate", rotation_type="Z_AXIS")
-    b.feed(rot.inputs["Vector"], gin.outputs["Vector"])
-    b.feed(rot.inputs["Angle"], gin.outputs["Rotation"])
-    rot.inputs["Center"].default_value = (0.0, 0.0, 0.0)
-    st = b.vmath("SCALE", rot.outputs[0], scale=gin.outputs["Stroke Scale"])
-    # The object's tile offset, as the engine's (pipeline.tile_vary); no UV islands or patches here.
+    # 2. Stroke space and level of detail.  Lapped patches (Unwrap for Hatching): per slot its coordinates
+    # and weight, as the engine's hatch_lapped; an Attribute a mesh lacks reads 0, so without them the
+    # weights sum to 0 and the Vector input alone is drawn, exactly as before (slot 0 takes it, with share
+    # 1; slots 1 and 2 share 0 of the tone: paper).
+    lap = []
+    for k, attr in enumerate(LAPPED_ATTRIBUTES):
+        node = b.node("ShaderNodeAttribute", f"Lapped {k}", attribute_type="GEOMETRY", attribute_name=attr)
+        xyz = b.node("ShaderNodeSeparateXYZ")
+        b.feed(xyz.inputs[0], node.outputs["Vector"])
+        lap.append((b.vmath("MULTIPLY", node.outputs["Vector"], (1.0, 1.0, 0.0)), xyz.outputs["Z"]))
+    total = b.math("ADD", b.math("ADD", lap[0][1], lap[1][1]), lap[2][1])
+    has_lap = b.math("GREATER_THAN", total, 0.5)
+    # Each weight less LAPPED_CUT, renormalized (hatch_lapped): most of the surface draws one slot.
+    cut = [b.math("MAXIMUM", b.math("SUBTRACT", w, LAPPED_CUT), 0.0) for _, w in lap]
+    norm = b.math("MAXIMUM", b.math("ADD", b.math("ADD", cut[0], cut[1]), cut[2]), 1e-8)
+    slots = []
+    for k, ((uv, _), c) in enumerate(zip(lap, cut, strict=True)):
+        e = b.math("DIVIDE", c, norm)
+        if k == 0:
+            vec, share = b.mix("VECTOR", has_lap, gin.outputs["Vector"], uv), b.mix("FLOAT", has_lap, 1.0, e)
+        else:
+            vec, share = uv, b.math("MULTIPLY", e, has_lap)
+        rot = b.node("ShaderNodeVectorRotate", rotation_type="Z_AXIS")
+        b.feed(rot.inputs["Vector"], vec)
+        b.feed(rot.inputs["Angle"], gin.outputs["Rotation"])
+        rot.inputs["Center"].default_value = (0.0, 0.0, 0.0)
+        slots.append((b.vmath("SCALE", rot.outputs[0], scale=gin.outputs["Stroke Scale"]), share))
+    # The object's tile offset, as the engine's (pipeline.tile_vary); no UV islands or patches here.  Lapped
+    # patches have none (each patch lies at its own place in the tile).
     tile = b.node("ShaderNodeAttribute", "Tile Offset", attribute_type="OBJECT", attribute_name=TILE_PROP)
+    tile_offset = b.vmath("SCALE", tile.outputs["Vector"], scale=b.math("SUBTRACT", 1.0, has_lap))
 
     foot = b.node("ShaderNodeValue", "Footprint")
     ortho = b.node("ShaderNodeValue", "Orthographic")
     cam = b.node("ShaderNodeCameraData")
     depth = b.mix("FLOAT", ortho.outputs[0], cam.outputs["View Z Depth"], 1.0)
     dens = b.node("ShaderNodeAttribute", "UV Density", attribute_type="OBJECT", attribute_name=DENSITY_PROP)
+    # Lapped coordinates are in object units: density 1.
+    density = b.mix("FLOAT", has_lap, dens.outputs["Fac"], 1.0)
     scl = b.node("ShaderNodeAttribute", "Object Scale", attribute_type="OBJECT", attribute_name="scale")
     scale_len = b.vmath("LENGTH", b.vmath("ABSOLUTE", scl.outputs["Vector"]))
     mean_scale = b.math("MAXIMUM", b.math("DIVIDE", scale_len, math.sqrt(3.0)), 1e-8)
@@ -364,7 +395,7 @@ def build(
         b.math("ABSOLUTE", b.vmath("DOT_PRODUCT", geo.outputs["Normal"], geo.outputs["Incoming"])),
         MIN_COS,
     )
-    rho = b.math("MULTIPLY", b.math("MULTIPLY", foot.outputs[0], depth), dens.outputs["Fac"])
+    rho = b.math("MULTIPLY", b.math("MULTIPLY", foot.outputs[0], depth), density)
     rho = b.math("MULTIPLY", b.math("DIVIDE", rho, mean_scale), gin.outputs["Stroke Scale"])
     # As the engine's anisotropic level of detail (hatch_frag.glsl): the footprint's long axis (the short
     # one over the slant) over its anisotropy less 1, that clamped to 1..MAX_ANISO.
@@ -384,21 +415,18 @@ def build(
     k0 = b.math("SUBTRACT", b.math("FLOOR", near), b.math("FLOOR", far))
     w1 = b.math("ADD", b.math("FRACT", near), b.math("FRACT", far))
     k1 = b.math("ADD", k0, b.math("SUBTRACT", b.math("SIGN", near), b.math("SIGN", far)))
-    base = st
-    # Wrapped before scaling as the engine's octave_st (float precision at fine octaves; the tile repeats,
-    # so k = 0 reads the same), and offset by the same function of k.
-    centred = b.vmath("ADD", b.vmath("SCALE", base, scale=1 / OCTAVE_WRAP), (0.5, 0.5, 0.0))
-    wrapped = b.vmath("SUBTRACT", base, b.vmath("SCALE", b.vmath("FLOOR", centred), scale=OCTAVE_WRAP))
     one_minus = b.math("SUBTRACT", 1.0, dark)
 
-    def octave(k: Any, share: Any) -> tuple[Any, Any, Any]:
-        """(tile coordinates, level of detail, darkness) of octave k taking ``share`` of the tone."""
+    def octave(wrapped: Any, offset_k: Any, k: Any, share: Any) -> tuple[Any, Any, Any]:
+        """(tile coordinates, level of detail, darkness) of octave k of (wrapped) stroke space, taking
+        ``share`` of the tone.
+        """
         s = b.math("POWER", 2.0, k)
         offset = b.vmath(
             "SCALE", b.vmath("FRACTION", b.vmath("SCALE", (0.7548777, 0.5698403, 0.0), scale=k)), scale=16.0
         )
         # The object's tile offset after the scaling, as the engine adds it (levels_at).
-        t = b.vmath("MULTIPLY_ADD", wrapped, b.xyz(s, s, s), b.vmath("ADD", offset, tile.outputs["Vector"]))
+        t = b.vmath("MULTIPLY_ADD", wrapped, b.xyz(s, s, s), b.vmath("ADD", offset, offset_k))
         # Beyond the range each octave reads one level, the finest or the coarsest, as the engine's.
         lod_k = b.math("ADD", lod, k)
         pinned = b.math(
@@ -417,12 +445,19 @@ def build(
         )
         return b.vmath("FRACTION", t), pinned, b.math("SUBTRACT", 1.0, b.math("POWER", one_minus, share))
 
-    # 4. The TAM, level by level, for each octave.
+    # 4. The TAM, level by level, for each octave of each slot: every lookup takes its share of the tone
+    # (slot share x octave share) and the reflectances multiply, as hatch_lapped and hatch_at do.
     refl = None
-    for k, share in ((k0, b.math("SUBTRACT", 1.0, w1)), (k1, w1)):
-        t, lod_k, dark_k = octave(k, share)
-        r = tam_levels(b, atlases, images, centres, t, lod_k, dark_k)
-        refl = r if refl is None else b.mix("RGBA", 1.0, refl, r, blend="MULTIPLY")
+    for k, (st, slot_share) in enumerate(slots):
+        offset_k = tile_offset if k == 0 else (0.0, 0.0, 0.0)
+        # Wrapped before scaling as the engine's octave_st (float precision at fine octaves; the tile
+        # repeats, so k = 0 reads the same), and offset by the same function of k.
+        centred = b.vmath("ADD", b.vmath("SCALE", st, scale=1 / OCTAVE_WRAP), (0.5, 0.5, 0.0))
+        wrapped = b.vmath("SUBTRACT", st, b.vmath("SCALE", b.vmath("FLOOR", centred), scale=OCTAVE_WRAP))
+        for oct_k, share in ((k0, b.math("SUBTRACT", 1.0, w1)), (k1, w1)):
+            t, lod_k, dark_k = octave(wrapped, offset_k, oct_k, b.math("MULTIPLY", share, slot_share))
+            r = tam_levels(b, atlases, images, centres, t, lod_k, dark_k)
+            refl = r if refl is None else b.mix("RGBA", 1.0, refl, r, blend="MULTIPLY")
 
     # 5. Colour and output.
     enc_x = np.linspace(0.0, 1.0, 257)

@@ -1,0 +1,91 @@
+"""Measures of strokes that follow the form, shared by the lapped-patch tests of the engine and the EEVEE
+group: the strokes' local direction from the darkness' structure tensor, the angle to a surface's
+principal directions on a grid of pixels, and the snippet that ray-casts those directions from Blender.
+tests/render/test_lapped.py has its own copies of the measures.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from helpers.render_scene import blur
+
+# Snippet code (after SCENE_PRELUDE, with `cam` the orthographic camera of ortho scale ORTHO and `res`
+# the image size): principal_directions(ob, step, torus=True) -> (2, n, n) screen angles in degrees
+# (image x right, y down) of a torus' two principal directions (around the tube, along the ring) per
+# grid pixel (every `step` px) where the pixel's ray hits it, NaN elsewhere; for another object 0 where
+# it is hit.
+PRINCIPAL_DIRECTIONS = r"""
+from mathutils import Vector
+
+
+def principal_directions(ob, step, torus=True):
+    m = cam.matrix_world
+    right, up, back = (Vector(m.col[i][:3]).normalized() for i in range(3))
+    n = res // step
+    out_a = np.full((2, n, n), np.nan)
+    inv = ob.matrix_world.inverted()
+    for r in range(n):
+        for c in range(n):
+            x = ((c * step + 0.5) / res - 0.5) * ORTHO
+            y = (0.5 - (r * step + 0.5) / res) * ORTHO
+            origin = inv @ (Vector(m.col[3][:3]) + right * x + up * y)
+            hit, p, _, _ = ob.ray_cast(origin, inv.to_3x3() @ -back)
+            if not hit:
+                continue
+            if not torus:
+                out_a[:, r, c] = 0.0
+                continue
+            phi = math.atan2(p.y, p.x)
+            ring = Vector((-math.sin(phi), math.cos(phi), 0.0))
+            normal = (p - Vector((math.cos(phi), math.sin(phi), 0.0))).normalized()
+            tube = normal.cross(ring)
+            for k, t in enumerate((tube, ring)):
+                out_a[k, r, c] = math.degrees(math.atan2(-t.dot(up), t.dot(right)))
+    return out_a
+"""
+
+
+def tensor(d: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The darkness' structure tensor (Jxx, Jxy, Jyy) averaged over a Gaussian of sigma px."""
+    gy, gx = np.gradient(d)
+    return blur(gx * gx, sigma), blur(gx * gy, sigma), blur(gy * gy, sigma)
+
+
+def stroke_angles(d: np.ndarray, sigma: float = 2.0) -> np.ndarray:
+    """The strokes' local direction per pixel, degrees (image x right, y down): the structure tensor's weak
+    axis, across the darkness' gradient.
+    """
+    jxx, jxy, jyy = tensor(d, sigma)
+    return np.degrees(0.5 * np.arctan2(2 * jxy, jxx - jyy)) + 90.0
+
+
+def hatched(d: np.ndarray, spread: float = 6.0) -> np.ndarray:
+    """Pixels where strokes show: neither paper nor solid ink around them."""
+    m = blur(d, spread)
+    return (m > 0.08) & (m < 0.8) & (blur((d > 0.02).astype(float), spread) > 0.05)
+
+
+def interior(hit: np.ndarray, cells: int = 4) -> np.ndarray:
+    """Grid cells whose neighbours within `cells` are all on the surface (away from outlines, whose edge
+    against the background is no stroke).
+    """
+    out = hit.copy()
+    for dy in range(-cells, cells + 1):
+        for dx in range(-cells, cells + 1):
+            out &= np.roll(np.roll(hit, dy, axis=0), dx, axis=1)
+    return out
+
+
+def grid(a: np.ndarray, step: int, shape: tuple[int, ...]) -> np.ndarray:
+    """Every `step`-th pixel (from step // 2), cut to the grid's shape."""
+    return a[step // 2 :: step, step // 2 :: step][: shape[0], : shape[1]]
+
+
+def angle_error(d: np.ndarray, directions: np.ndarray, mask: np.ndarray, step: int) -> np.ndarray:
+    """Per grid pixel in mask: the angle between the strokes and the nearer of the two principal
+    directions (degrees, 0 to 90).
+    """
+    a = grid(stroke_angles(d), step, mask.shape)
+    diff = np.abs((a[None] - directions + 90.0) % 180.0 - 90.0)
+    return diff.min(axis=0)[mask]

@@ -1,0 +1,139 @@
+"""The EEVEE node group on Unwrap for Hatching's lapped patches, on real headless EEVEE renders: on a
+torus, strokes follow the form as the engine's do (the median angle between the strokes' structure-tensor
+direction and the nearer principal curvature direction), where the same group without the patch path
+(its Attribute nodes pointed at a name the mesh lacks: the Generated coordinates it drew before) does not;
+the tone stays within the group's bound against plain EEVEE.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from helpers import form
+from helpers.blender import run_bpy
+from helpers.render_scene import SCENE_PRELUDE, blur, darkness, read_png, tam_file
+
+pytestmark = pytest.mark.blender
+
+RES = 384
+STEP = 4  # px between the grid pixels measured
+
+TORUS = (
+    SCENE_PRELUDE
+    + r"""
+from tam_hatching.nodes import eevee_group, eevee_materials
+tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+setup_render(res=res, tone_from="SCENE")
+scene.render.film_transparent = True
+tam = load_tam(tam_path)
+ORTHO = 3.0
+cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
+add_sun(theta=math.radians(50), phi=math.radians(30), energy=2.0)
+"""
+    + form.PRINCIPAL_DIRECTIONS
+    + r"""
+bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
+torus = bpy.context.object
+bpy.ops.object.shade_smooth()
+torus.data.uv_layers.remove(torus.data.uv_layers[0])
+torus.tam_hatching.tam = tam
+torus.tam_hatching.stroke_scale = 4.0
+torus.tam_hatching.tile_variation = False  # the group has no tile patches: the same tiling as the engine
+m = bpy.data.materials.new("white")
+compat.use_node_tree(m)
+bsdf = m.node_tree.nodes["Principled BSDF"]
+bsdf.inputs["Base Color"].default_value = (0.8, 0.8, 0.8, 1.0)
+bsdf.inputs["Roughness"].default_value = 1.0
+torus.data.materials.append(m)
+result = {"directions": principal_directions(torus, step).tolist()}
+bpy.ops.object.select_all(action="DESELECT")
+torus.select_set(True)
+bpy.context.view_layer.objects.active = torus
+result["unwrap"] = sorted(bpy.ops.tam.unwrap_for_hatching(method="LAPPED"))
+result["engine"] = render_png(f"{out}/engine.png")
+scene.render.engine = eevee_group.EEVEE_ENGINE
+scene.eevee.taa_render_samples = 1
+result["plain"] = render_png(f"{out}/plain.png")
+assert eevee_materials.hatch_objects([torus], scene).changed
+t0 = time.perf_counter()
+result["lapped"] = render_png(f"{out}/lapped.png")
+result["lapped seconds"] = time.perf_counter() - t0
+# The control: the group without its patch path (Attributes the mesh lacks read 0).
+group = eevee_materials.hatching_nodes(m)[0].node_tree
+for node in group.nodes:
+    if node.bl_idname == "ShaderNodeAttribute" and node.attribute_name.startswith("TAM_lapped"):
+        node.attribute_name = "TAM_missing"
+result["no patches"] = render_png(f"{out}/no_patches.png")
+emit(result)
+"""
+).replace("import numpy as np\n", "import time\nimport numpy as np\n", 1)
+
+
+def tone_error(path: str, reference: str, mask: np.ndarray) -> float:
+    """Mean |blurred darkness difference| over the mask (test_eevee.py's measure: the blur normalised by
+    the blurred mask).
+    """
+    sigma = 0.015 * mask.shape[1]
+    m = mask.astype(np.float64)
+    norm = np.maximum(blur(m, sigma), 1e-6)
+    a = blur(darkness(path) * m, sigma) / norm
+    b = blur(darkness(reference) * m, sigma) / norm
+    return float(np.abs(a - b)[mask].mean())
+
+
+def stroke_correlation(path: str, reference: str, mask: np.ndarray, shift: int = 0) -> float:
+    """Correlation over the mask of two renders' strokes (darkness less its blur of 2 px), the reference's
+    moved `shift` px to the right (test_eevee.py's measure).
+    """
+    a, b = darkness(path), np.roll(darkness(reference), shift, axis=1)
+    a, b = a - blur(a, 2.0), b - blur(b, 2.0)
+    a, b = a[mask] - a[mask].mean(), b[mask] - b[mask].mean()
+    return float((a * b).sum() / np.sqrt((a * a).sum() * (b * b).sum()))
+
+
+@pytest.mark.slow
+def test_eevee_group_follows_lapped_patches(tmp_path, tmp_path_factory, blender_user_dirs):
+    tam = tam_file(tmp_path_factory)
+    args = [str(tam), str(tmp_path), str(RES), str(STEP)]
+    r = run_bpy(TORUS, args=args, user_dirs=blender_user_dirs).result
+    assert r["unwrap"] == ["FINISHED"]
+    directions = np.array(r["directions"])
+    inside = form.interior(np.isfinite(directions[0]))
+    figures = {}
+    for name in ("engine", "lapped", "no patches"):
+        d = darkness(r[name])
+        mask = inside & form.grid(form.hatched(d), STEP, inside.shape)
+        figures[name] = {
+            "median angle": float(np.median(form.angle_error(d, directions, mask, STEP))),
+            "samples": int(mask.sum()),
+        }
+    surface = read_png(r["plain"])[..., 3] == 255
+    for name in ("lapped", "no patches"):
+        figures[name]["tone vs plain"] = tone_error(r[name], r["plain"], surface)
+        figures[name]["tone vs engine"] = tone_error(r[name], r["engine"], surface)
+    for name, f in figures.items():
+        print(name, {k: round(v, 3) for k, v in f.items()})
+    print("EEVEE render with the patches:", round(r["lapped seconds"], 2), "s")
+    correlation = {
+        (name, shift): stroke_correlation(r[name], r["engine"], surface, shift)
+        for name in ("lapped", "no patches")
+        for shift in (0, 3)
+    }
+    print(
+        "stroke correlation with the engine's (render, moved px):",
+        {k: round(v, 3) for k, v in correlation.items()},
+    )
+    assert min(f["samples"] for f in figures.values()) > 800
+    # Along the form as the engine's strokes (measured 8.1 degrees, the engine 7.1), where the Generated
+    # coordinates the group drew before turn them every way on the torus (24.0).
+    assert figures["lapped"]["median angle"] <= 12.0
+    assert abs(figures["lapped"]["median angle"] - figures["engine"]["median angle"]) <= 4.0
+    assert figures["no patches"]["median angle"] > 20.0
+    # The same strokes in the same places as the engine's (0.707; moved 3 px -0.079; without the patch
+    # path 0.013).
+    assert correlation[("lapped", 0)] >= 0.5 and correlation[("lapped", 3)] <= 0.2
+    assert correlation[("no patches", 0)] <= 0.2
+    # Tone: within the group's bound against plain EEVEE (test_eevee.py: 0.04; measured 0.026 with the
+    # patches and without).
+    assert figures["lapped"]["tone vs plain"] <= 0.04
