@@ -134,6 +134,7 @@ def test_eevee_group_follows_lapped_patches(tmp_path, tmp_path_factory, blender_
     # path 0.013).
     assert correlation[("lapped", 0)] >= 0.5 and correlation[("lapped", 3)] <= 0.2
     assert correlation[("no patches", 0)] <= 0.2
-    # Tone: within the group's bound against plain EEVEE (test_eevee.py: 0.04; measured 0.026 with the
-    # patches and without).
+    # Tone: within the group's bounds (test_eevee.py) against plain EEVEE, 0.04 (measured 0.026 with the
+    # patches and without), and against the engine, 0.03 (0.015; without the patch path 0.036).
     assert figures["lapped"]["tone vs plain"] <= 0.04
+    assert figures["lapped"]["tone vs engine"] <= 0.03

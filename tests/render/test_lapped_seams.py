@@ -2,8 +2,9 @@
 Suzanne seen close: along the borders where the dominant patch changes (found per face from the mesh's
 attributes and ray-cast to the pixels), the tone (darkness blurred over a few px), the strokes' direction
 (structure tensor) and the share of stroke ends change within a stated factor of what they do inside
-patches.  The control writes the patches back with a hard switch (weight 1 on each face's dominant slot, 0
-elsewhere), which cuts every stroke crossing a border on one line.
+patches, and the mean tone there is the hard switch's.  The control writes the patches back with a hard
+switch (weight 1 on each face's dominant slot, 0 elsewhere), which cuts every stroke crossing a border on
+one line.
 """
 
 from __future__ import annotations
@@ -201,6 +202,7 @@ def test_lapped_patch_borders_show_no_seam(tmp_path, tmp_path_factory, blender_u
         # interior: none within 12 px.
         border = _near(labels, 1)[0]
         interior = _near(labels, 6)[1]
+        hard_tone = blur(darkness(r[f"{shape} hard"]), 2.5)
         for variant in ("blend", "hard"):
             d = darkness(r[f"{shape} {variant}"])
             hatch = form.grid(form.hatched(d), STEP, labels.shape) & inside
@@ -212,6 +214,9 @@ def test_lapped_patch_borders_show_no_seam(tmp_path, tmp_path_factory, blender_u
                 "tone": dt[b].mean() / dt[i].mean(),
                 "direction": da[b].mean() / da[i].mean(),
                 "stroke ends": (along[b].mean() / across[b].mean()) / (along[i].mean() / across[i].mean()),
+                # Mean tone on the border against the hard switch's, which draws every pixel with one slot
+                # at its own tone (a blend that darkened or lightened its band would show here).
+                "tone offset": form.grid(blur(d, 2.5) - hard_tone, STEP, labels.shape)[b].mean(),
             }
     for name, f in ratios.items():
         print(name, "border / interior:", {k: round(float(v), 3) for k, v in f.items()})
@@ -223,6 +228,9 @@ def test_lapped_patch_borders_show_no_seam(tmp_path, tmp_path_factory, blender_u
         # 1.17; 1.88 and 1.08): these bound the blend, the stroke ends below tell it from a cut.
         assert f["tone"] <= 1.5, shape
         assert f["direction"] <= 2.0, shape
+        # The band keeps the tone: its mean within 0.02 of the hard switch's (measured 0.003 and 0.004;
+        # the engine broken to draw each slot at the whole tone, multiplied: 0.167 and 0.130).
+        assert abs(f["tone offset"]) <= 0.02, shape
     # Stroke ends: on the torus borders hold 1.67 x the interior's share (the blend band is a few px wide
     # at this scale), where the hard switch ends every crossing stroke on the border (2.23). On Suzanne,
     # whose strokes turn with the form everywhere, neither stands out (1.07, hard 1.13).
