@@ -160,6 +160,8 @@ def prepare_lights(
     world = scene_shading.world_light(scene.world) if mode == "SCENE" else None
     if world is not None and world.note:
         notes.append(world.note)
+    if world is not None and world.sun is not None:
+        lights.insert(0, world.sun)  # first, as EEVEE's world sun
     if curve is None:
         curve = color_management.curve_for(depsgraph.scene)
     note = color_management.note_for(depsgraph.scene)

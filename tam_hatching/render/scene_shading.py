@@ -11,8 +11,9 @@ colour, with a note.
 
 World: a Background (or Emission) whose Color is a constant (uniform light, colour x strength) or an
 Environment Texture (its irradiance: spherical harmonics, bands 0-1, of a downsampled copy, cached per
-image, turned by a Mapping node's rotation);
-otherwise the world's viewport colour, with a note.  No world: black, as EEVEE.
+image, turned by a Mapping node's rotation); any other node tree (a Sky Texture, gradients, mixes) as
+Blender's renderer evaluated it before the frame (world_probe.py: its spherical harmonics and the sun EEVEE
+extracts from it); not evaluated yet: the world's viewport colour, with a note.  No world: black, as EEVEE.
 
 Reads bpy objects passed in (the maths is in core.irradiance; version differences in compat).
 """
@@ -349,6 +350,8 @@ def _emission(node: Any, color_names: tuple[str, ...], strength_name: str) -> Ve
 class WorldLight:
     coeffs: np.ndarray = field(default_factory=lambda: np.zeros((9, 3)))  # diffuse SH (core.irradiance)
     note: str = ""
+    sun: Any = None  # scene_tone.SceneLight: the sun EEVEE takes out of a bright world (world_probe.py)
+    probed: bool = False  # the node tree needs Blender's evaluation (world_probe.py), done or not
 
     @property
     def is_black(self) -> bool:
@@ -407,8 +410,10 @@ def _mapping_rotation(node: Any, out: Any) -> np.ndarray | None:
     return (r.T if node.vector_type == "TEXTURE" else r) @ inner
 
 
-def world_light(world: Any) -> WorldLight:
-    """The world's diffuse light (see the module docs)."""
+def world_light(world: Any, evaluate: bool = False) -> WorldLight:
+    """The world's diffuse light (see the module docs).  ``evaluate``: render a world that needs it now,
+    if it is not cached (world_probe.ensure: the main thread, outside a render).
+    """
     if world is None:
         return WorldLight()
     fallback = WorldLight(irradiance.uniform_coefficients(_rgb(world.color)))
@@ -423,8 +428,7 @@ def world_light(world: Any) -> WorldLight:
     node = src[0]
     color, strength = _input(node, "Color"), _input(node, "Strength")
     if node.type not in ("BACKGROUND", "EMISSION") or color is None or strength is None or strength.is_linked:
-        fallback.note = f"world '{world.name}': node tree not read, its viewport colour lights the scene"
-        return fallback
+        return _evaluated(world, fallback, evaluate)
     k = max(float(strength.default_value), 0.0) if np.isfinite(strength.default_value) else 0.0
     csrc = _link_from(color)
     if csrc is None:
@@ -449,5 +453,33 @@ def world_light(world: Any) -> WorldLight:
         except (RuntimeError, ValueError, AttributeError) as e:
             fallback.note = f"world '{world.name}': environment image not read ({e})"
             return fallback
-    fallback.note = f"world '{world.name}': colour not read, its viewport colour lights the scene"
-    return fallback
+    return _evaluated(world, fallback, evaluate)
+
+
+def _evaluated(world: Any, fallback: WorldLight, evaluate: bool) -> WorldLight:
+    """A world the node reading above does not cover, as Blender's renderer evaluated it (world_probe.py,
+    before the frame); the fallback, with a note, when it has not been.
+    """
+    from . import scene_tone, world_probe
+
+    if evaluate:
+        world_probe.ensure(world)
+    ev, why = world_probe.cached(world)
+    if ev is None:
+        fallback.note = f"world '{world.name}': {why}, its viewport colour lights the scene"
+        fallback.probed = True
+        return fallback
+    sun = None
+    peak = float(np.max(ev.sun))
+    if peak > 0.0:
+        toward = np.asarray(ev.sun_direction, dtype=np.float64)
+        sun = scene_tone.SceneLight(
+            "SUN",
+            (0.0, 0.0, 0.0),
+            _vec3(-toward),
+            scene_tone.scene_strength("SUN", peak),
+            use_shadow=ev.sun_shadow,
+            name=f"{world.name} (sun)",
+            color=_vec3(np.asarray(ev.sun) / peak),
+        )
+    return WorldLight(np.array(ev.coeffs, dtype=np.float64), sun=sun, probed=True)

@@ -450,6 +450,7 @@ scene.world = w
 compat.use_node_tree(w)
 sky = w.node_tree.nodes.new("ShaderNodeTexSky")
 w.node_tree.links.new(sky.outputs[0], w.node_tree.nodes["Background"].inputs[0])
+w.node_tree.nodes["Background"].inputs["Strength"].default_value = float("inf")  # no light to evaluate
 w.color = (0.3, 0.3, 0.3)
 m, b = diffuse("missing", (1, 1, 1))
 tex = m.node_tree.nodes.new("ShaderNodeTexImage")
@@ -496,7 +497,7 @@ def test_bad_scene_input_renders_with_notes(tmp_path, blender_user_dirs):
         "energy -500",
         "energy nan",
         "has no pixels",
-        "world 'sky world'",
+        "world 'sky world': Cycles could not evaluate it",
         "inside a mesh",
         "'False Color' cannot be inverted",
     )
@@ -601,3 +602,148 @@ def test_measuring_leaves_output_settings(bpy_run):
         print(before[1], "white at", white)
         assert before == after
         assert white == pytest.approx(16.5 / 2 ** (0.5 * (k + 1)), rel=0.03)
+
+
+SKY = (
+    EEVEE_PRELUDE
+    + r'''
+from tam_hatching.render import world_probe
+rows = []
+
+
+def sky_world(kind, elevation=35.0, rotation=30.0, strength=0.25):
+    w = bpy.data.worlds.new(f"sky {kind}")
+    scene.world = w
+    compat.use_node_tree(w)
+    nt = w.node_tree
+    sky = nt.nodes.new("ShaderNodeTexSky")
+    sky.sky_type = kind
+    sky.sun_elevation, sky.sun_rotation = math.radians(elevation), math.radians(rotation)
+    if kind in ("PREETHAM", "HOSEK_WILKIE"):
+        sky.sun_direction = (math.cos(math.radians(elevation)) * math.sin(math.radians(rotation)),
+                             math.cos(math.radians(elevation)) * math.cos(math.radians(rotation)),
+                             math.sin(math.radians(elevation)))
+    bg = nt.nodes["Background"]
+    nt.links.new(sky.outputs[0], bg.inputs["Color"])
+    bg.inputs["Strength"].default_value = strength
+    w.color = (0.05, 0.05, 0.05)  # the viewport colour: what lit the scene before it was evaluated
+    return w
+
+
+def gradient_world():
+    """A Gradient Texture from below to the zenith through a Color Ramp, mixed with a constant."""
+    w = bpy.data.worlds.new("gradient")
+    scene.world = w
+    compat.use_node_tree(w)
+    nt = w.node_tree
+    tc = nt.nodes.new("ShaderNodeTexCoord")
+    grad = nt.nodes.new("ShaderNodeTexGradient")
+    grad.gradient_type = "LINEAR"
+    mapping = nt.nodes.new("ShaderNodeMapping")
+    mapping.inputs["Rotation"].default_value = (0.0, -math.pi / 2, 0.0)  # x becomes z: below 0, zenith 1
+    ramp = nt.nodes.new("ShaderNodeValToRGB")
+    ramp.color_ramp.elements[0].color = (0.02, 0.015, 0.01, 1.0)
+    ramp.color_ramp.elements[1].color = (0.5, 0.7, 1.2, 1.0)
+    mix = nt.nodes.new("ShaderNodeMix")
+    mix.data_type = "RGBA"
+    sockets = {i.identifier: i for i in mix.inputs}
+    sockets["Factor_Float"].default_value = 0.3
+    sockets["B_Color"].default_value = (0.9, 0.6, 0.3, 1.0)
+    nt.links.new(tc.outputs["Generated"], mapping.inputs["Vector"])
+    nt.links.new(mapping.outputs["Vector"], grad.inputs["Vector"])
+    nt.links.new(grad.outputs["Fac"], ramp.inputs["Fac"])
+    nt.links.new(ramp.outputs["Color"], sockets["A_Color"])
+    result = next(o for o in mix.outputs if o.identifier == "Result_Color")
+    nt.links.new(result, nt.nodes["Background"].inputs[0])
+    w.color = (0.05, 0.05, 0.05)
+    return w
+
+
+def objects():
+    s, f = sphere_on_floor()
+    bpy.ops.mesh.primitive_cube_add(size=1.2, location=(-2.0, 1.0, 0.6), rotation=(0, 0, 0.5))
+    hatch_finely(bpy.context.object)
+    bpy.ops.mesh.primitive_cylinder_add(radius=0.5, depth=1.6, location=(2.0, 1.2, 0.8))
+    bpy.ops.object.shade_smooth()
+    hatch_finely(bpy.context.object)
+
+
+def room():
+    """A room 6 m wide with a window in its back wall and a sphere inside, seen through its open front."""
+    walls = [((0, 0, 0), (6, 6, 0.2)), ((0, 0, 4), (6, 6, 0.2)), ((-3, 0, 2), (0.2, 6, 4)),
+             ((3, 0, 2), (0.2, 6, 4))]
+    # The back wall at y = 3 with a window 2 m x 1.6 m: four pieces round the hole.
+    walls += [((0, 3, 0.7), (6, 0.2, 1.4)), ((0, 3, 3.2), (6, 0.2, 1.6)), ((-2, 3, 2.2), (2, 0.2, 1.6)),
+              ((2, 3, 2.2), (2, 0.2, 1.6))]
+    pieces = []
+    for loc, size in walls:
+        bpy.ops.mesh.primitive_cube_add(size=1.0, location=loc)
+        ob = bpy.context.object
+        ob.scale = size
+        hatch_finely(ob)
+        pieces.append(ob)
+    # One object for the back wall (render_objects tells seven objects apart).
+    bpy.ops.object.select_all(action="DESELECT")
+    for ob in pieces[4:]:
+        ob.select_set(True)
+    bpy.context.view_layer.objects.active = pieces[4]
+    bpy.ops.object.join()
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=48, ring_count=24, radius=0.8, location=(0.5, 0.5, 0.9))
+    bpy.ops.object.shade_smooth()
+    hatch_finely(bpy.context.object)
+
+
+SCENES = {
+    "multiple": lambda: (sky_world("MULTIPLE_SCATTERING"), objects()),
+    "single": lambda: (sky_world("SINGLE_SCATTERING", elevation=20.0, rotation=-40.0), objects()),
+    "preetham": lambda: (sky_world("PREETHAM", strength=0.6), objects()),
+    "hosek": lambda: (sky_world("HOSEK_WILKIE", strength=1.5), objects()),
+    "gradient": lambda: (gradient_world(), objects()),
+    "room": lambda: (sky_world("MULTIPLE_SCATTERING", elevation=25.0, rotation=-10.0), room()),
+}
+for name in sys.argv[3].split(","):
+    new_scene("AgX")
+    SCENES[name]()
+    if name == "room":
+        scene.camera.location, scene.camera.rotation_euler = (0.0, -7.5, 2.0), (math.radians(90), 0, 0)
+    row = render_pair(name)
+    notes = [n for n in pipeline.render_frame(bpy.context.evaluated_depsgraph_get()).notes if "world" in n]
+    # Control: today's behaviour, the world unevaluated (its viewport colour lights the scene).
+    world_probe._CACHE.clear()
+    kept = world_probe.ensure
+    world_probe.ensure = lambda world: None
+    world_probe._disk_path = lambda key: None
+    row.append(render_png(f"{out}/{name}_unevaluated.png"))
+    world_probe.ensure = kept
+    row += [render_objects(name), notes]
+    rows.append(row)
+emit(rows)
+'''
+)
+
+SKY_GROUPS = {"skies": "multiple,single,preetham,hosek", "gradient_room": "gradient,room"}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("group", list(SKY_GROUPS))
+def test_sky_and_node_worlds_match_eevee(group, tmp_path, blender_user_dirs):
+    """Worlds the node reading does not cover (every Sky Texture type, its sun disc taken out as EEVEE's
+    world sun; a Gradient through a Color Ramp and a Mix; a room lit through its window) light the tone
+    as EEVEE shows them, object by object; unevaluated (the viewport colour, as before) they fail.
+    """
+    run = run_bpy(
+        SKY, args=[str(tmp_path), str(RES), SKY_GROUPS[group], str(LOD_BIAS)], user_dirs=blender_user_dirs
+    )
+    for name, ee, tam, unevaluated, objects, notes in run.result:
+        ids = object_ids(objects)
+        err, *_ = compare(ee, tam)
+        lum_tam = read_png(tam)[..., :3].astype(np.float64).mean(axis=2) / 255.0
+        lum_old = read_png(unevaluated)[..., :3].astype(np.float64).mean(axis=2) / 255.0
+        worst = object_failures(ee, lum_tam, ids)
+        old = object_failures(ee, lum_old, ids)
+        print(f"{name}: mean blurred tone error {err:.4f}; failing objects {worst}; notes {notes}")
+        print(f"{name} unevaluated: mean error {compare(ee, unevaluated)[0]:.4f}; failing objects {old}")
+        assert not notes, (name, notes)
+        assert not worst, (name, worst)
+        assert err <= MAX_ERROR, (name, err)
+        assert old, name  # the control: the viewport colour's light fails
