@@ -75,6 +75,7 @@ class Albedo:
     texture: Texture = NO_TEXTURE
     emission: tuple[float, float, float] = (0.0, 0.0, 0.0)  # light the surface gives off (scene-linear)
     note: str = ""
+    missing: str = ""  # the name of a base-colour image without pixels (the display colour stands in)
 
     def tinted(self, k: np.ndarray, add: np.ndarray) -> Albedo:
         """The same texture, ``self * k + add``."""
@@ -316,6 +317,7 @@ def material_albedo(mat: Any) -> Albedo:
             f"material '{mat.name}': image '{image.name}' has no pixels (missing file?), "
             "its viewport display colour is used"
         )
+        fallback.missing = image.name
         return fallback
     if node.type == "BSDF_PRINCIPLED":
         emission = _emission(node, ("Emission Color", "Emission"), "Emission Strength")
@@ -483,3 +485,47 @@ def _evaluated(world: Any, fallback: WorldLight, evaluate: bool) -> WorldLight:
             color=_vec3(np.asarray(ev.sun) / peak),
         )
     return WorldLight(np.array(ev.coeffs, dtype=np.float64), sun=sun, probed=True)
+
+
+# --- missing images, for the render panel -----------------------------------------------------------
+
+
+def _world_images(world: Any) -> list[Any]:
+    tree = getattr(world, "node_tree", None) if world is not None else None
+    if tree is None or not compat.uses_node_tree(world):
+        return []
+    return [n.image for n in tree.nodes if n.type in ("TEX_ENVIRONMENT", "TEX_IMAGE") and n.image is not None]
+
+
+def missing_images(scene: Any, objects: Any) -> list[str]:
+    """What the tone reads from a missing image (a file that is gone loads without pixels), one line
+    each: a material's base-colour image, an object's modulation image, the world's.  ``objects``: the
+    view layer's objects (those drawn).  The render panel shows these; the log has them too.
+    """
+    notes: list[str] = []
+    seen: set[str] = set()
+    for ob in objects:
+        if ob.type not in ("MESH", "CURVE", "SURFACE", "META", "FONT"):
+            continue
+        mod = getattr(getattr(ob, "tam_hatching", None), "modulation_image", None)
+        if mod is not None and not image_usable(mod) and f"mod {ob.name}" not in seen:
+            seen.add(f"mod {ob.name}")
+            notes.append(f"Object '{ob.name}': modulation image '{mod.name}' is missing, not applied")
+        for slot in getattr(ob, "material_slots", ()):
+            mat = slot.material
+            if mat is None or mat.name in seen:
+                continue
+            seen.add(mat.name)
+            missing = material_albedo(mat).missing
+            if missing:
+                notes.append(
+                    f"Material '{mat.name}': image '{missing}' is missing, its display colour is drawn"
+                )
+    world = scene.world
+    for img in _world_images(world):
+        if not image_usable(img):
+            notes.append(
+                f"World '{world.name}': image '{img.name}' is missing, it lights as magenta (as EEVEE)"
+            )
+            break
+    return notes

@@ -10,9 +10,11 @@ import bpy
 
 from ..core.builtins import builtin_sizes
 from ..nodes import assets
-from ..render import color_management, mesh_batches, pipeline
+from ..render import color_management, mesh_batches, pipeline, scene_shading
 from ..render.engine import ENGINE_ID
 from .common import _prop, draw_cost
+
+MAX_PANEL_NOTES = 4  # missing images listed in the render panel (the log has them all)
 
 # --- Properties editor: object ----------------------------------------------------------------------------
 
@@ -155,6 +157,14 @@ class TAM_PT_render(_RenderPanel, bpy.types.Panel):
         note = color_management.ui_note(context.scene)
         if note:
             layout.label(text=note, icon="ERROR")
+        if getattr(s, "tone_from", "SCENE") == "SCENE":
+            missing = scene_shading.missing_images(context.scene, context.view_layer.objects)
+            for line in missing[:MAX_PANEL_NOTES]:
+                layout.label(text=line, icon="IMAGE")
+            if len(missing) > MAX_PANEL_NOTES:
+                layout.label(
+                    text=f"... and {len(missing) - MAX_PANEL_NOTES} more missing images", icon="BLANK1"
+                )
         if not any(ob.type == "LIGHT" and ob.visible_get() for ob in context.view_layer.objects):
             if getattr(s, "tone_from", "SCENE") == "SIMPLE" or context.scene.world is None:
                 layout.label(text="No lights: a headlight from the camera lights the scene", icon="LIGHT_SUN")
