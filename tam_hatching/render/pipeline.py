@@ -162,6 +162,21 @@ def prepare_lights(
         notes.append(world.note)
     if world is not None and world.sun is not None:
         lights.insert(0, world.sun)  # first, as EEVEE's world sun
+    bounds = world_bounds(items)
+    if len(lights) > shaders.MAX_LIGHTS:
+        # The shader takes MAX_LIGHTS: the strongest at the scene's centre.  Each other light joins the
+        # nearest kept one of its type, which keeps the side it lights (as ambient light, the grid of
+        # test_many_lights_all_count came out 0.063 lighter on the sphere; left out, 0.064 darker); with
+        # none of its type it lights as ambient (scene model: the world's SH) or not at all (simple).
+        center = tuple((bounds[0] + bounds[1]) / 2) if bounds is not None else (0.0, 0.0, 0.0)
+        lights, rest = scene_tone.split_lights(lights, center, shaders.MAX_LIGHTS)
+        lights, left = scene_tone.merge_lights(lights, rest)
+        if world is not None:
+            world.coeffs = world.coeffs + scene_tone.folded_coefficients(left, center)
+        notes.append(
+            f"{len(rest)} lights beyond the {shaders.MAX_LIGHTS} strongest are added to the nearest kept "
+            "light of their type" + (f"; {len(left)} without one light as ambient light" if left else "")
+        )
     if curve is None:
         curve = color_management.curve_for(depsgraph.scene)
     note = color_management.note_for(depsgraph.scene)
@@ -172,7 +187,6 @@ def prepare_lights(
             notes.extend(n for n in it.shading.notes if n not in notes)
     out = FrameLights(lights, mode=mode, world=world, curve=curve, notes=notes)
     casters = [it for it in items if any(sf.shadow for sf in it.slot_surfaces)]
-    bounds = world_bounds(items)
     if s.use_shadows and bounds is not None and casters:
         center = tuple((bounds[0] + bounds[1]) / 2)
         chosen = scene_tone.choose_shadow_lights(lights[: shaders.MAX_LIGHTS], center, shaders.MAX_SHADOWS)

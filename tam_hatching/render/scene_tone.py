@@ -104,25 +104,109 @@ def headlight(camera_dir: tuple[float, float, float]) -> SceneLight:
     return SceneLight("SUN", (0.0, 0.0, 0.0), tuple(d), 1.0, name="headlight", use_shadow=False)
 
 
+def light_at(li: SceneLight, center: tuple[float, float, float] = (0, 0, 0)) -> float:
+    """How strong a light is at ``center`` (facing it, shadows and spot cones aside): what ranks lights."""
+    e = li.strength
+    if li.type != "SUN":
+        r2 = max(float(np.sum((np.asarray(li.position) - np.asarray(center)) ** 2)), 1e-8)
+        e = li.strength / r2
+        if li.type == "AREA" and any(li.axis_x):  # scene model: strength is per unit area
+            e *= 4.0 * float(np.linalg.norm(li.axis_x) * np.linalg.norm(li.axis_y)) / math.pi
+    return e * max(li.color)
+
+
 def choose_shadow_lights(
     lights: list[SceneLight], center: tuple[float, float, float] = (0, 0, 0), limit: int = 4
 ) -> list[int]:
     """Indices (in light order) of the lights that get a shadow map: the ``limit`` strongest at ``center``
     among those with shadows on.
     """
-    scored = []
-    for i, li in enumerate(lights):
-        if not li.use_shadow or li.strength <= 0.0:
-            continue
-        e = li.strength
-        if li.type != "SUN":
-            r2 = max(float(np.sum((np.asarray(li.position) - np.asarray(center)) ** 2)), 1e-8)
-            e = li.strength / r2
-            if li.type == "AREA" and any(li.axis_x):  # scene model: strength is per unit area
-                e *= 4.0 * float(np.linalg.norm(li.axis_x) * np.linalg.norm(li.axis_y)) / math.pi
-        e *= max(li.color)
-        scored.append((-e, i))
+    scored = [
+        (-light_at(li, center), i) for i, li in enumerate(lights) if li.use_shadow and li.strength > 0.0
+    ]
     return sorted(i for _, i in sorted(scored)[:limit])
+
+
+def split_lights(
+    lights: list[SceneLight], center: tuple[float, float, float], limit: int
+) -> tuple[list[SceneLight], list[SceneLight]]:
+    """(the ``limit`` strongest lights at ``center``, in their order; the others): the shader takes
+    ``limit`` lights, the rest become ambient light (``folded_coefficients``).
+    """
+    if len(lights) <= limit:
+        return list(lights), []
+    ranked = sorted(range(len(lights)), key=lambda i: (-light_at(lights[i], center), i))
+    kept = set(ranked[:limit])
+    return [li for i, li in enumerate(lights) if i in kept], [
+        li for i, li in enumerate(lights) if i not in kept
+    ]
+
+
+def _area(li: SceneLight) -> float:
+    return 4.0 * float(np.linalg.norm(li.axis_x) * np.linalg.norm(li.axis_y)) if any(li.axis_x) else 1.0
+
+
+def merge_lights(kept: list[SceneLight], rest: list[SceneLight]) -> tuple[list[SceneLight], list[SceneLight]]:
+    """Each light of ``rest`` added to the nearest kept light of its type (suns: the nearest direction),
+    its power and colour summed there, so it still lights the side it lit; (the kept lights, merged
+    copies; the lights with no kept light of their type, for ``folded_coefficients``).
+    """
+    out = [SceneLight(**li.__dict__) for li in kept]
+    left: list[SceneLight] = []
+    for li in rest:
+        same = [k for k in out if k.type == li.type]
+        if not same:
+            left.append(li)
+            continue
+        if li.type == "SUN":
+            k = max(same, key=lambda o: float(np.dot(o.direction, li.direction)))
+        else:
+            k = min(
+                same, key=lambda o: float(np.sum((np.asarray(o.position) - np.asarray(li.position)) ** 2))
+            )
+        # Power in the kept light's units (an area light's strength is per unit of its area).
+        add = li.strength * _area(li) / _area(k) if li.type == "AREA" else li.strength
+        ca, cb = np.asarray(k.color) * k.strength, np.asarray(li.color) * add
+        total = k.strength + add
+        if total <= 0.0:
+            continue
+        if li.type == "SUN":  # the direction between the two, by their strength
+            d = np.asarray(k.direction) * k.strength + np.asarray(li.direction) * add
+            k.direction = _unit(d, k.direction)
+        k.color = (float((ca + cb)[0] / total), float((ca + cb)[1] / total), float((ca + cb)[2] / total))
+        k.strength = total
+    return out, left
+
+
+def _unit(v: np.ndarray, default: tuple[float, float, float]) -> tuple[float, float, float]:
+    n = float(np.linalg.norm(v))
+    if n <= 1e-12:
+        return default
+    return (float(v[0] / n), float(v[1] / n), float(v[2] / n))
+
+
+def folded_coefficients(lights: list[SceneLight], center: tuple[float, float, float]) -> np.ndarray:
+    """(9, 3) diffuse SH (bands 0-1, as the world's) of lights seen from ``center``: each a distant light
+    from its direction there, as strong as it lights a white surface at ``center`` facing it.  A light far
+    off the centre is then approximate; shadows and spot cones of folded lights are left out.
+    """
+    from ..core import irradiance
+
+    c = np.asarray(center, dtype=np.float64)
+    out = np.zeros((9, 3))
+    for li in lights:
+        if li.type == "SUN":
+            toward = -np.asarray(li.direction, dtype=np.float64)
+            shown = li.strength * np.asarray(li.color)
+        else:
+            d = np.asarray(li.position, dtype=np.float64) - c
+            toward = d / max(float(np.linalg.norm(d)), 1e-9)
+            one = SceneLight(**{**li.__dict__, "is_key": False, "spot_cos": -1.0, "spot_inv_blend": 1e6})
+            shown = scene_light_rgb(toward[None], c[None], [one])[0].sum(axis=0)
+        # A delta of irradiance pi * shown along ``toward``, projected and convolved as the world is.
+        radiance = (math.pi * shown)[None, :] * irradiance.sh_basis(toward)[:, None]
+        out += irradiance.diffuse_coefficients(radiance, bands=1)
+    return out
 
 
 def pack_lights(lights: list[SceneLight]) -> np.ndarray:

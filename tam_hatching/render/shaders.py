@@ -23,7 +23,7 @@ from ..core import display_curve, pack
 GLSL_DIR = Path(__file__).parents[1] / "glsl"
 SCHEMES = ("VOLUME", "THRESHOLD", "BLEND6")
 MAX_LEVELS = 6
-MAX_LIGHTS = 8
+MAX_LIGHTS = 16  # the loop stops at the frame's count; beyond: pipeline.prepare_lights folds them
 MAX_SHADOWS = 4  # lights with a shadow map, the strongest (see pipeline.prepare_lights)
 MAX_SHADOW_VIEWS = 6 * MAX_SHADOWS  # a point light's cube map is six views
 MAX_SLOTS = 8  # material slots with their own albedo; later slots use slot 0's

@@ -747,3 +747,97 @@ def test_sky_and_node_worlds_match_eevee(group, tmp_path, blender_user_dirs):
         assert not worst, (name, worst)
         assert err <= MAX_ERROR, (name, err)
         assert old, name  # the control: the viewport colour's light fails
+
+
+MANY_LIGHTS = (
+    EEVEE_PRELUDE
+    + r'''
+rows = []
+
+
+def windows():
+    """A row of 13 area lights, as at windows along a hall, over a floor, a back wall and three spheres."""
+    new_scene("AgX", world=(0.02, 0.02, 0.02))
+    scene.camera.location, scene.camera.rotation_euler = (0.0, -11.0, 3.2), (math.radians(80), 0, 0)
+    scene.camera.data.lens = 30.0
+    bpy.ops.mesh.primitive_plane_add(size=1.0, location=(0, 1, 0))
+    floor = bpy.context.object
+    floor.scale = (16.0, 8.0, 1.0)
+    bpy.ops.mesh.primitive_plane_add(size=1.0, location=(0, 3.0, 2.0), rotation=(math.radians(90), 0, 0))
+    wall = bpy.context.object
+    wall.scale = (16.0, 4.0, 1.0)
+    for ob in (floor, wall):
+        hatch_finely(ob)
+    for x in (-4.5, 0.0, 4.5):
+        bpy.ops.mesh.primitive_uv_sphere_add(segments=48, ring_count=24, radius=0.9, location=(x, 1.0, 0.9))
+        bpy.ops.object.shade_smooth()
+        hatch_finely(bpy.context.object)
+    for k in range(13):
+        light("AREA", location=(-6.0 + k, 0.0, 3.0), direction=(0.0, 0.4, -1.0), energy=80.0, size=0.6,
+              use_shadow=False)
+
+
+def grid():
+    """24 point lights in a 6 x 4 grid under a ceiling, over a sphere on a floor: 8 beyond the shader's 16."""
+    new_scene("AgX", world=(0.02, 0.02, 0.02))
+    sphere_on_floor()
+    for i in range(6):
+        for j in range(4):
+            light("POINT", location=(-2.5 + i, -1.5 + j, 3.2), energy=60.0, use_shadow=False)
+
+
+def render_with_first(name, n):
+    """The engine with only the first ``n`` lights: what a shader taking ``n`` lights, the rest dropped,
+    drew (the order the depsgraph gives them, creation order here)."""
+    lights = [ob for ob in scene.objects if ob.type == "LIGHT"]
+    for k, ob in enumerate(lights):
+        ob.hide_render = k >= n
+    path = render_png(f"{out}/{name}_first{n}.png")
+    for ob in lights:
+        ob.hide_render = False
+    return path
+
+
+for name, build in (("windows", windows), ("grid", grid)):
+    build()
+    row = render_pair(name)
+    notes = [n for n in pipeline.render_frame(bpy.context.evaluated_depsgraph_get()).notes if "lights" in n]
+    row += [render_with_first(name, 8), render_with_first(name, 16), render_objects(name), notes]
+    rows.append(row)
+emit(rows)
+'''
+)
+
+
+@pytest.mark.slow
+def test_many_lights_all_count(tmp_path, blender_user_dirs):
+    """13 area lights in a row all light the tone (the shader takes 16); of 24 points in a grid the 8
+    weakest at the scene's centre join the nearest of the 16 kept.  Controls: the first 8 lights alone
+    (what the shader took before) fail both scenes; the first 16 alone, the rest dropped, fail the grid's
+    frame bound.
+    """
+    run = run_bpy(MANY_LIGHTS, args=[str(tmp_path), str(RES), "", str(LOD_BIAS)], user_dirs=blender_user_dirs)
+    for name, ee, tam, first8, first16, objects, notes in run.result:
+        ids = object_ids(objects)
+        lum = {
+            k: read_png(p)[..., :3].astype(np.float64).mean(axis=2) / 255.0
+            for k, p in (("tam", tam), ("first8", first8), ("first16", first16))
+        }
+        fails = {k: object_failures(ee, v, ids) for k, v in lum.items()}
+        errs = {
+            k: round(compare(ee, p)[0], 4)
+            for k, p in (("tam", tam), ("first8", first8), ("first16", first16))
+        }
+        print(f"{name}: frame errors {errs}; failing objects {fails}; notes {notes}")
+        assert not fails["tam"], (name, fails["tam"])
+        assert errs["tam"] <= MAX_ERROR, name
+        assert fails["first8"], name
+        if name == "grid":
+            # Left out, the 8 weakest leave the frame 0.044 off (the sphere 0.064 darker); as ambient light
+            # it was 0.043 (the sphere 0.063 lighter); joined to their neighbours 0.030 (+0.006).
+            assert errs["first16"] > MAX_ERROR, name
+            assert notes == [
+                "8 lights beyond the 16 strongest are added to the nearest kept light of their type"
+            ]
+        else:
+            assert not notes, notes
