@@ -67,6 +67,7 @@ emit({
 """
 
 
+@pytest.mark.slow  # six Cycles renders: 8 s here
 def test_world_evaluated_once_per_content(bpy_run):
     r = bpy_run(PROBE).result
     print(r)
