@@ -51,6 +51,17 @@ tex.image.filepath = "/nonexistent/sky.hdr"
 env.node_tree.links.new(tex.outputs[0], env.node_tree.nodes["Background"].inputs[0])
 magenta = scene_shading.world_light(env, evaluate=True)
 
+# The camera sees black, every other ray white (a common Light Path set-up): EEVEE lights with the white.
+lp = bpy.data.worlds.new("light path")
+compat.use_node_tree(lp)
+nt = lp.node_tree
+path, mix = nt.nodes.new("ShaderNodeLightPath"), nt.nodes.new("ShaderNodeMixRGB")
+mix.inputs["Color1"].default_value = (1.0, 1.0, 1.0, 1.0)
+mix.inputs["Color2"].default_value = (0.0, 0.0, 0.0, 1.0)
+nt.links.new(path.outputs["Is Camera Ray"], mix.inputs["Fac"])
+nt.links.new(mix.outputs[0], nt.nodes["Background"].inputs[0])
+light_path = scene_shading.world_light(lp, evaluate=True)
+
 
 def sun(wl):
     s = wl.sun
@@ -62,6 +73,7 @@ emit({
     "suns": [sun(first), sun(disk), sun(lower), sun(without)],
     "ambient": [float(wl.coeffs[0].mean()) for wl in (first, lower, without)],
     "magenta": list(magenta.coeffs[0]),
+    "light_path": list(light_path.coeffs[0] * 0.282095),  # band 0 as what a surface shows
     "notes": [first.note, magenta.note],
 })
 """
@@ -87,6 +99,8 @@ def test_world_evaluated_once_per_content(bpy_run):
     assert not any(r["notes"])
     red, green, blue = r["magenta"]
     assert red > 0.5 and blue > 0.5 and green < 0.01 * red
+    # Light Path as a diffuse ray: white light 1 (read as the camera sees it, it was black).
+    assert r["light_path"] == pytest.approx([1.0, 1.0, 1.0], abs=0.01)
 
 
 MISSING = r"""
