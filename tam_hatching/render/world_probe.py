@@ -182,11 +182,14 @@ def _save(key: str, ev: WorldEval) -> None:
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=path.parent, suffix=".tmp")
-        with os.fdopen(fd, "wb") as f:
-            np.savez(
-                f, coeffs=ev.coeffs, sun=ev.sun, sun_direction=ev.sun_direction, sun_shadow=ev.sun_shadow
-            )
-        os.replace(tmp, path)
+        try:  # written whole, then moved: a reader never sees half a file
+            with os.fdopen(fd, "wb") as f:
+                arrays = {"coeffs": ev.coeffs, "sun": ev.sun, "sun_direction": ev.sun_direction}
+                np.savez(f, sun_shadow=ev.sun_shadow, **arrays)
+            os.replace(tmp, path)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
         for old in sorted(path.parent.glob("*.npz"), key=lambda p: p.stat().st_mtime)[:-64]:
             old.unlink(missing_ok=True)
     except OSError:
