@@ -156,7 +156,7 @@ def _disk_path(key: str) -> Path | None:
     try:
         from ..nodes.assets import cache_dir
 
-        return cache_dir().parent / "worlds" / f"{key}.npz"
+        return cache_dir() / "worlds" / f"{key}.npz"
     except (OSError, RuntimeError, ValueError):
         return None
 
@@ -365,6 +365,10 @@ def evaluate(world: Any) -> WorldEval:
     copy = world.copy()  # the panorama's world: Light Path as a diffuse ray, no sun disc
     groups = []
     try:
+        cycles = getattr(copy, "cycles", None)
+        if cycles is not None and hasattr(cycles, "sampling_method"):
+            # Only camera rays see the world here: its importance map (6 s of a sky's 7.5) is not needed.
+            cycles.sampling_method = "NONE"
         if copy.node_tree is not None:
             before = {n.name for n in bpy.data.node_groups}
             _fix_light_paths(copy.node_tree)
