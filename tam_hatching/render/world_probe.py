@@ -467,13 +467,18 @@ def _later() -> None:
 
 @bpy.app.handlers.persistent
 def on_depsgraph_update(scene: Any, _depsgraph: Any = None) -> None:
-    """In the app: a changed world is evaluated shortly after, from a timer (not inside the update)."""
+    """In the app: a changed world is evaluated shortly after, from a timer (not inside the update, and
+    not on every step of a drag).
+    """
     if bpy.app.background or _BUSY.locked():
         return
     from .scene_shading import world_light
 
     waiting = [w for w in _hatched_worlds() if world_light(w).probed and cached(w)[0] is None]
-    if waiting and not bpy.app.timers.is_registered(_later):
+    if waiting:
+        # A quarter second after the last change: dragging a sky's slider renders once, when it stops.
+        if bpy.app.timers.is_registered(_later):
+            bpy.app.timers.unregister(_later)
         bpy.app.timers.register(_later, first_interval=0.25)
 
 
