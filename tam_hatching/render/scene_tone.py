@@ -17,7 +17,10 @@ Lambertian surface shows under the light, as EEVEE (calibrated against EEVEE ren
 - area light of power P, area A: P / (pi A) times the form factor of its rectangle (disks and ellipses as
   the rectangle of the same area), so P cos cos / (pi^2 r^2) when small;
 - colour: light colour (or blackbody temperature) x Diffuse factor x 2^exposure; world: the irradiance of
-  a uniform colour or an environment image (spherical harmonics, world_light.py).
+  a uniform colour, an environment image or any world Cycles renders (spherical harmonics, scene_shading.py
+  and world_probe.py; a bright world's sun as a SUN light, as EEVEE extracts it).
+The shader takes shaders.MAX_LIGHTS lights: beyond, split_lights keeps the strongest at the scene's centre
+and merge_lights adds each other one to the nearest kept light of its type (folded_coefficients: ambient).
 albedo: the material's base colour (and image), 0.8 grey without a material (material_albedo.py).
 
 Simple N.L (the original model):
