@@ -11,8 +11,9 @@ colour, with a note.
 
 World: a Background (or Emission) whose Color is a constant (uniform light, colour x strength) or an
 Environment Texture (its irradiance: spherical harmonics, bands 0-1, of a downsampled copy, cached per
-image, turned by a Mapping node's rotation);
-otherwise the world's viewport colour, with a note.  No world: black, as EEVEE.
+image, turned by a Mapping node's rotation); any other node tree (a Sky Texture, gradients, mixes) as
+Blender's renderer evaluated it before the frame (world_probe.py: its spherical harmonics and the sun EEVEE
+extracts from it); not evaluated yet: the world's viewport colour, with a note.  No world: black, as EEVEE.
 
 Reads bpy objects passed in (the maths is in core.irradiance; version differences in compat).
 """
@@ -77,6 +78,7 @@ class Albedo:
     # they reflect or let through (their diffuse part gets the lamps' light; principled_lamp_share).
     lamp_share: float = 1.0
     note: str = ""
+    missing: str = ""  # the name of a base-colour image without pixels (the display colour stands in)
 
     def tinted(self, k: np.ndarray, add: np.ndarray) -> Albedo:
         """The same texture, ``self * k + add``."""
@@ -318,6 +320,7 @@ def material_albedo(mat: Any) -> Albedo:
             f"material '{mat.name}': image '{image.name}' has no pixels (missing file?), "
             "its viewport display colour is used"
         )
+        fallback.missing = image.name
         return fallback
     if node.type == "BSDF_PRINCIPLED":
         result.lamp_share = principled_lamp_share(node)
@@ -379,6 +382,8 @@ def _emission(node: Any, color_names: tuple[str, ...], strength_name: str) -> Ve
 class WorldLight:
     coeffs: np.ndarray = field(default_factory=lambda: np.zeros((9, 3)))  # diffuse SH (core.irradiance)
     note: str = ""
+    sun: Any = None  # scene_tone.SceneLight: the sun EEVEE takes out of a bright world (world_probe.py)
+    probed: bool = False  # the node tree needs Blender's evaluation (world_probe.py), done or not
 
     @property
     def is_black(self) -> bool:
@@ -437,8 +442,10 @@ def _mapping_rotation(node: Any, out: Any) -> np.ndarray | None:
     return (r.T if node.vector_type == "TEXTURE" else r) @ inner
 
 
-def world_light(world: Any) -> WorldLight:
-    """The world's diffuse light (see the module docs)."""
+def world_light(world: Any, evaluate: bool = False) -> WorldLight:
+    """The world's diffuse light (see the module docs).  ``evaluate``: render a world that needs it now,
+    if it is not cached (world_probe.ensure: the main thread, outside a render).
+    """
     if world is None:
         return WorldLight()
     fallback = WorldLight(irradiance.uniform_coefficients(_rgb(world.color)))
@@ -453,8 +460,7 @@ def world_light(world: Any) -> WorldLight:
     node = src[0]
     color, strength = _input(node, "Color"), _input(node, "Strength")
     if node.type not in ("BACKGROUND", "EMISSION") or color is None or strength is None or strength.is_linked:
-        fallback.note = f"world '{world.name}': node tree not read, its viewport colour lights the scene"
-        return fallback
+        return _evaluated(world, fallback, evaluate)
     k = max(float(strength.default_value), 0.0) if np.isfinite(strength.default_value) else 0.0
     csrc = _link_from(color)
     if csrc is None:
@@ -479,5 +485,77 @@ def world_light(world: Any) -> WorldLight:
         except (RuntimeError, ValueError, AttributeError) as e:
             fallback.note = f"world '{world.name}': environment image not read ({e})"
             return fallback
-    fallback.note = f"world '{world.name}': colour not read, its viewport colour lights the scene"
-    return fallback
+    return _evaluated(world, fallback, evaluate)
+
+
+def _evaluated(world: Any, fallback: WorldLight, evaluate: bool) -> WorldLight:
+    """A world the node reading above does not cover, as Blender's renderer evaluated it (world_probe.py,
+    before the frame); the fallback, with a note, when it has not been.
+    """
+    from . import scene_tone, world_probe
+
+    if evaluate:
+        world_probe.ensure(world)
+    ev, why = world_probe.cached(world)
+    if ev is None:
+        fallback.note = f"world '{world.name}': {why}, its viewport colour lights the scene"
+        fallback.probed = True
+        return fallback
+    sun = None
+    peak = float(np.max(ev.sun))
+    if peak > 0.0:
+        toward = np.asarray(ev.sun_direction, dtype=np.float64)
+        sun = scene_tone.SceneLight(
+            "SUN",
+            (0.0, 0.0, 0.0),
+            _vec3(-toward),
+            scene_tone.scene_strength("SUN", peak),
+            use_shadow=ev.sun_shadow,
+            name=f"{world.name} (sun)",
+            color=_vec3(np.asarray(ev.sun) / peak),
+        )
+    return WorldLight(np.array(ev.coeffs, dtype=np.float64), sun=sun, probed=True)
+
+
+# --- missing images, for the render panel -----------------------------------------------------------
+
+
+def _world_images(world: Any) -> list[Any]:
+    tree = getattr(world, "node_tree", None) if world is not None else None
+    if tree is None or not compat.uses_node_tree(world):
+        return []
+    return [n.image for n in tree.nodes if n.type in ("TEX_ENVIRONMENT", "TEX_IMAGE") and n.image is not None]
+
+
+def missing_images(scene: Any, objects: Any) -> list[str]:
+    """What the tone reads from a missing image (a file that is gone loads without pixels), one line
+    each: a material's base-colour image, an object's modulation image, the world's.  ``objects``: the
+    view layer's objects (those drawn).  The render panel shows these; the log has them too.
+    """
+    notes: list[str] = []
+    seen: set[str] = set()
+    for ob in objects:
+        if ob.type not in ("MESH", "CURVE", "SURFACE", "META", "FONT"):
+            continue
+        mod = getattr(getattr(ob, "tam_hatching", None), "modulation_image", None)
+        if mod is not None and not image_usable(mod) and f"mod {ob.name}" not in seen:
+            seen.add(f"mod {ob.name}")
+            notes.append(f"Object '{ob.name}': modulation image '{mod.name}' is missing, not applied")
+        for slot in getattr(ob, "material_slots", ()):
+            mat = slot.material
+            if mat is None or mat.name in seen:
+                continue
+            seen.add(mat.name)
+            missing = material_albedo(mat).missing
+            if missing:
+                notes.append(
+                    f"Material '{mat.name}': image '{missing}' is missing, its display colour is drawn"
+                )
+    world = scene.world
+    for img in _world_images(world):
+        if not image_usable(img):
+            notes.append(
+                f"World '{world.name}': image '{img.name}' is missing, it lights as magenta (as EEVEE)"
+            )
+            break
+    return notes
