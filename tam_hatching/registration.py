@@ -33,7 +33,7 @@ from .authoring import operators as authoring_operators
 from .nodes import eevee_operators
 from .nodes import operators as nodes_operators
 from .preferences import ADDON_PACKAGE  # the top-level package: tam_hatching or bl_ext.<repo>.tam_hatching
-from .render import engine, solid_overlay, unwrap, world_probe
+from .render import engine, solid_overlay, unwrap, world_handlers
 from .ui import material_panel, render_panels, sidebar
 
 logger = logging.getLogger(__name__)
@@ -68,7 +68,7 @@ HANDLERS: list[tuple[str, Callable[..., None]]] = [
     ("load_post", canvas.on_load_post),
     ("depsgraph_update_post", engine.on_depsgraph_update),
     ("save_pre", engine.on_save_pre),
-    *world_probe.HANDLERS,
+    *world_handlers.HANDLERS,
     *eevee_operators.HANDLERS,
 ]
 

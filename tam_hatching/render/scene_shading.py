@@ -27,6 +27,7 @@ import numpy as np
 
 from .. import compat
 from ..core import irradiance
+from . import scene_tone, world_probe
 
 DEFAULT_ALBEDO = (0.8, 0.8, 0.8)
 
@@ -492,8 +493,6 @@ def _evaluated(world: Any, fallback: WorldLight, evaluate: bool) -> WorldLight:
     """A world the node reading above does not cover, as Blender's renderer evaluated it (world_probe.py,
     before the frame); the fallback, with a note, when it has not been.
     """
-    from . import scene_tone, world_probe
-
     if evaluate:
         world_probe.ensure(world)
     ev, why = world_probe.cached(world)

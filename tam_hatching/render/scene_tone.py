@@ -46,6 +46,8 @@ from typing import Any, overload
 
 import numpy as np
 
+from ..core import irradiance
+
 LIGHT_TYPES = {"SUN": 0, "POINT": 1, "SPOT": 2, "AREA": 3}
 REC709 = (0.2126, 0.7152, 0.0722)
 TONE_MODES = {"SIMPLE": 0.0, "SCENE": 1.0}
@@ -193,8 +195,6 @@ def folded_coefficients(lights: list[SceneLight], center: tuple[float, float, fl
     from its direction there, as strong as it lights a white surface at ``center`` facing it.  A light far
     off the centre is then approximate; shadows and spot cones of folded lights are left out.
     """
-    from ..core import irradiance
-
     c = np.asarray(center, dtype=np.float64)
     out = np.zeros((9, 3))
     for li in lights:

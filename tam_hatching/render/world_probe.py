@@ -30,6 +30,7 @@ import bpy
 import numpy as np
 
 from ..core import irradiance
+from ..nodes.assets import cache_dir
 
 logger = logging.getLogger(__name__)
 
@@ -70,7 +71,7 @@ class WorldEval:
 
 _CACHE: dict[str, WorldEval] = {}
 _FAILED: dict[str, str] = {}  # key -> why it could not be evaluated (not tried again)
-_BUSY = threading.Lock()  # held while a probe renders: its own render_pre must not start another
+BUSY = threading.Lock()  # held while a probe renders: its own render_pre must not start another
 
 
 # --- the world's content -------------------------------------------------------------------------------
@@ -140,7 +141,7 @@ def world_key(world: Any) -> str:
     tree = world.node_tree
     payload = (
         PROBE_VERSION,
-        tuple(bpy.app.version),
+        bpy.app.version_string,
         _tree_state(tree) if tree is not None else None,
         tuple(world.color),
         float(getattr(world, "sun_threshold", 0.0)),
@@ -154,8 +155,6 @@ def world_key(world: Any) -> str:
 
 def _disk_path(key: str) -> Path | None:
     try:
-        from ..nodes.assets import cache_dir
-
         return cache_dir() / "worlds" / f"{key}.npz"
     except (OSError, RuntimeError, ValueError):
         return None
@@ -219,11 +218,11 @@ def ensure(world: Any) -> WorldEval | None:
     hit, _ = cached(world)
     if hit is not None:
         return hit
-    if threading.current_thread() is not threading.main_thread() or not _BUSY.acquire(blocking=False):
+    if threading.current_thread() is not threading.main_thread() or not BUSY.acquire(blocking=False):
         return None
     key = world_key(world)
     if key in _FAILED:
-        _BUSY.release()
+        BUSY.release()
         return None
     try:
         ev = evaluate(world)
@@ -232,7 +231,7 @@ def ensure(world: Any) -> WorldEval | None:
         _FAILED[key] = f"Cycles could not evaluate it ({e})"
         return None
     finally:
-        _BUSY.release()
+        BUSY.release()
     if len(_CACHE) > 32:
         _CACHE.clear()
     _CACHE[key] = ev
@@ -413,73 +412,3 @@ def evaluate(world: Any) -> WorldEval:
     norm = float(np.linalg.norm(pull))
     direction = pull / norm if norm > 0.0 else np.array([0.0, 0.0, 1.0])
     return WorldEval(coeffs, sun, direction, bool(getattr(world, "use_sun_shadow", True)))
-
-
-# --- when: before the frame, on the main thread ---------------------------------------------------------
-
-
-def _hatched_worlds() -> list[Any]:
-    from .engine import ENGINE_ID
-
-    return [
-        sc.world
-        for sc in bpy.data.scenes
-        if sc.world is not None
-        and sc.render.engine == ENGINE_ID
-        and getattr(sc.tam_hatching, "tone_from", "SCENE") == "SCENE"
-    ]
-
-
-def _evaluate_worlds(worlds: list[Any]) -> bool:
-    """Evaluate the worlds that need it; True if one was rendered."""
-    from .scene_shading import world_light
-
-    done = False
-    for world in worlds:
-        before = cached(world)[0]
-        world_light(world, evaluate=True)
-        done |= before is None and cached(world)[0] is not None
-    return done
-
-
-@bpy.app.handlers.persistent
-def on_render_pre(scene: Any, *_args: Any) -> None:
-    """Command-line and scripted renders: the frame's world, here before the engine draws (render_pre
-    runs on the main thread there; in the app it runs on the render thread, and ensure() declines).
-    """
-    from .engine import ENGINE_ID
-
-    if _BUSY.locked() or scene.render.engine != ENGINE_ID or scene.world is None:
-        return
-    if getattr(scene.tam_hatching, "tone_from", "SCENE") == "SCENE":
-        _evaluate_worlds([scene.world])
-
-
-def _later() -> None:
-    try:
-        worlds = _hatched_worlds()
-        if _evaluate_worlds(worlds):
-            for world in worlds:
-                world.update_tag()  # the viewport reads the lights again
-    except (ReferenceError, RuntimeError, AttributeError) as e:
-        logger.warning("TAM Hatching: evaluating the world failed: %s", e)
-
-
-@bpy.app.handlers.persistent
-def on_depsgraph_update(scene: Any, _depsgraph: Any = None) -> None:
-    """In the app: a changed world is evaluated shortly after, from a timer (not inside the update, and
-    not on every step of a drag).
-    """
-    if bpy.app.background or _BUSY.locked():
-        return
-    from .scene_shading import world_light
-
-    waiting = [w for w in _hatched_worlds() if world_light(w).probed and cached(w)[0] is None]
-    if waiting:
-        # A quarter second after the last change: dragging a sky's slider renders once, when it stops.
-        if bpy.app.timers.is_registered(_later):
-            bpy.app.timers.unregister(_later)
-        bpy.app.timers.register(_later, first_interval=0.25)
-
-
-HANDLERS = [("render_pre", on_render_pre), ("depsgraph_update_post", on_depsgraph_update)]
