@@ -65,23 +65,35 @@ def edge_transport(geo: MeshGeometry, symmetry: int) -> np.ndarray:
 
 
 class _ConnectionLaplacian:
-    """y = (L + diag(m)) z for the energy above, by bincount over the edge list."""
+    """y = (L + diag(m)) z for the energy above, as a sum over each row's half-edges."""
 
     def __init__(self, geo: MeshGeometry, transport: np.ndarray, mass: np.ndarray) -> None:
         i, j = geo.edges[:, 0], geo.edges[:, 1]
         w = geo.edge_weight
         self.n = len(mass)
-        # E = sum w |z_j - r z_i|^2: dE/dz_j* = w (z_j - r z_i), dE/dz_i* = w (z_i - conj(r) z_j); both
-        # off-diagonal halves go through one bincount per component.
-        self.src = np.concatenate([i, j])
-        self.dst = np.concatenate([j, i])
-        self.coef = np.concatenate([w * transport, w * np.conj(transport)])
-        self.diag: np.ndarray = mass + np.bincount(self.src, np.concatenate([w, w]), self.n)
+        # E = sum w |z_j - r z_i|^2: dE/dz_j* = w (z_j - r z_i), dE/dz_i* = w (z_i - conj(r) z_j). The
+        # half-edges are sorted by their row, so one add.reduceat sums each row (faster than a bincount
+        # per component).
+        src = np.concatenate([i, j])
+        dst = np.concatenate([j, i])
+        order = np.argsort(dst, kind="stable")
+        self.src = src[order]
+        self.coef = np.concatenate([w * transport, w * np.conj(transport)])[order]
+        dst = dst[order]
+        self.starts = np.flatnonzero(np.concatenate([[True], dst[1:] != dst[:-1]])) if len(dst) else dst
+        self.rows = dst[self.starts]
+        self.every_row = len(self.rows) == self.n  # no loose vertex: row k's sum is the k-th
+        self.diag: np.ndarray = mass + np.bincount(src, np.concatenate([w, w]), self.n)
 
     def __call__(self, z: np.ndarray) -> np.ndarray:
-        v = self.coef * z[self.src]
-        off = np.bincount(self.dst, v.real, self.n) + 1j * np.bincount(self.dst, v.imag, self.n)
-        out: np.ndarray = self.diag * z - off
+        out: np.ndarray = self.diag * z
+        if len(self.src) == 0:
+            return out
+        off = np.add.reduceat(self.coef * z[self.src], self.starts)
+        if self.every_row:
+            out -= off
+        else:
+            out[self.rows] -= off
         return out
 
 
@@ -96,17 +108,21 @@ def _pcg(
     rz = np.vdot(r, zr).real
     stop = tol * max(float(np.linalg.norm(b)), 1e-300)
     it = 0
+    x = x.copy()
+    # In place: the vector updates cost about as much as the product with op at this size.
     while it < max_iter:
         it += 1
         ap = op(p)
         alpha = rz / max(np.vdot(p, ap).real, 1e-300)
-        x = x + alpha * p
-        r = r - alpha * ap
-        if np.linalg.norm(r) <= stop:
+        x += alpha * p
+        ap *= alpha
+        r -= ap
+        if np.vdot(r, r).real <= stop * stop:
             break
-        zr = inv * r
+        np.multiply(inv, r, out=zr)
         rz_new = np.vdot(r, zr).real
-        p = zr + (rz_new / max(rz, 1e-300)) * p
+        p *= rz_new / max(rz, 1e-300)
+        p += zr
         rz = rz_new
     return x, it
 

@@ -45,6 +45,7 @@ from .mesh_geometry import MeshGeometry
 _NOISE_HARMONICS = np.array([1.0, 0.5, 0.25])  # amplitudes of the splotch radius' wobble around the seed
 _SEED_CELL = 1.0  # the seed grid's cell, a fraction of the spacing
 _RADIUS = 0.8  # the splotch's radius, a fraction of the spacing
+DELTA = 2.0  # the distance band expanded at a time, in median edge lengths
 _SEED_ROUNDS = 4  # rounds of seeding where the cover is thin, before seeding every vertex left uncovered
 
 
@@ -112,6 +113,7 @@ class _Grower:
         self.cross_field = field.symmetry == 4
         self.scale = scale
         self.cos, self.sin = np.cos(stroke_angle), np.sin(stroke_angle)
+        self.delta = float(np.median(self.length)) * DELTA if len(self.length) else 1.0
 
     def _expand(self, vertex: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """For each entry's vertex, its outgoing half-edges: (entry index, half-edge index) pairs."""
@@ -145,19 +147,38 @@ class _Grower:
         return t_to, uv_from + np.column_stack([du, dv])
 
     def grow(self, seeds: np.ndarray, radius: float) -> dict[str, np.ndarray]:
-        """(patch, vertex) pairs within radius of each seed along edges, plus one ring more."""
+        """(patch, vertex) pairs within radius of each seed along edges, plus one ring more.
+
+        Pairs are expanded in order of distance, a band `delta` (about an edge) wide at a time, so that few
+        are expanded again on finding a shorter path, as a ring-by-ring search does. The pairs' arrays have
+        room to grow into (doubled when full), so a step costs what it finds, not what was found before.
+        """
         nv = len(self.geo.positions)
         n = len(seeds)
-        patch = np.arange(n, dtype=np.int64)
-        vertex = seeds.astype(np.int64)
-        dist = np.zeros(n)
-        tdir = self.dirs[seeds].copy()
-        uv = np.zeros((n, 2))
-        keys = patch * nv + vertex  # sorted: patch ascending
-        skeys, sidx = keys, np.arange(n)
-        frontier = np.arange(n)
+        buf = _Pairs(n)
+        buf.append(
+            np.arange(n, dtype=np.int64),
+            seeds.astype(np.int64),
+            np.zeros(n),
+            self.dirs[seeds],
+            np.zeros((n, 2)),
+        )
+        skeys, sidx = buf.patch[:n] * nv + buf.vertex[:n], np.arange(n)  # sorted: patch ascending
+        delta = self.delta
         extra_ring = False
         while True:
+            size = buf.size
+            patch, vertex, dist, tdir, uv, pending = buf.views()
+            if extra_ring:
+                frontier = np.arange(size)
+            else:
+                waiting = np.flatnonzero(pending)
+                if len(waiting) == 0:
+                    extra_ring = True
+                    continue
+                near = dist[waiting]
+                frontier = waiting[near <= near.min() + delta]  # the nearest at least
+                pending[frontier] = False
             rep, he = self._expand(vertex[frontier])
             src_entry = frontier[rep]
             cd = dist[src_entry] + self.length[he]
@@ -181,23 +202,53 @@ class _Grower:
             dist[upd] = cd[better]
             tdir[upd] = t_new[better]
             uv[upd] = uv_new[better]
-            base = len(patch)
+            pending[upd] = True
             k_new = int(new.sum())
-            patch = np.concatenate([patch, patch[src_entry[new]]])
-            vertex = np.concatenate([vertex, self.dst[he[new]]])
-            dist = np.concatenate([dist, cd[new]])
-            tdir = np.concatenate([tdir, t_new[new]])
-            uv = np.concatenate([uv, uv_new[new]])
+            buf.append(patch[src_entry[new]], self.dst[he[new]], cd[new], t_new[new], uv_new[new])
             ins = np.searchsorted(skeys, ck[new])
             skeys = np.insert(skeys, ins, ck[new])
-            sidx = np.insert(sidx, ins, base + np.arange(k_new))
-            frontier = np.concatenate([upd, base + np.arange(k_new)])
+            sidx = np.insert(sidx, ins, size + np.arange(k_new))
             if extra_ring:
                 break
-            if len(frontier) == 0:
-                extra_ring = True
-                frontier = np.arange(len(patch))
+        patch, vertex, dist, tdir, uv, _ = buf.views()
         return {"patch": patch, "vertex": vertex, "dist": dist, "t": tdir, "uv": uv}
+
+
+class _Pairs:
+    """The growth's (patch, vertex) pairs in arrays with spare room at the end."""
+
+    def __init__(self, capacity: int) -> None:
+        self.size = 0
+        self._alloc(max(capacity, 1024))
+
+    def _alloc(self, cap: int) -> None:
+        old = None if self.size == 0 else self.views()
+        self.patch = np.empty(cap, np.int64)
+        self.vertex = np.empty(cap, np.int64)
+        self.dist = np.empty(cap)
+        self.tdir = np.empty((cap, 3))
+        self.uv = np.empty((cap, 2))
+        self.pending = np.zeros(cap, bool)
+        if old is not None:
+            for dst, src in zip(self._arrays(), old, strict=True):
+                dst[: self.size] = src
+
+    def _arrays(self) -> tuple[np.ndarray, ...]:
+        return self.patch, self.vertex, self.dist, self.tdir, self.uv, self.pending
+
+    def views(self) -> tuple[np.ndarray, ...]:
+        """patch, vertex, dist, tdir, uv and pending of the pairs so far (views: writes go through)."""
+        return tuple(a[: self.size] for a in self._arrays())
+
+    def append(
+        self, patch: np.ndarray, vertex: np.ndarray, dist: np.ndarray, tdir: np.ndarray, uv: np.ndarray
+    ) -> None:
+        n, k = self.size, len(patch)
+        if n + k > len(self.patch):
+            self._alloc(2 * (n + k))
+        for a, values in zip(self._arrays(), (patch, vertex, dist, tdir, uv, True), strict=True):
+            a[n : n + k] = values
+        self.size = n + k
 
 
 def _shortest_per_key(key: np.ndarray, cost: np.ndarray) -> np.ndarray:
