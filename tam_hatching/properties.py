@@ -313,6 +313,16 @@ class TAM_SceneSettings(bpy.types.PropertyGroup):
         max=1.0,
         default=(0.0, 0.0, 0.0),
     )
+    lapped_on_render: BoolProperty(
+        update=_tag,
+        name="Lapped Patches on Render",
+        default=True,
+        description=(
+            "Final renders draw meshes that have no UV map and no lapped patches through lapped patches "
+            "made from the base mesh, so strokes follow the form (made once, then cached; the mesh is not "
+            "changed). Off: box projection. The viewport shows box projection until Unwrap for Hatching"
+        ),
+    )
     use_solid_preview: BoolProperty(
         update=_tag,
         name="Solid Preview",

@@ -17,7 +17,7 @@ from mathutils import Matrix
 
 from ..core import pack
 from ..core.tam import Tam
-from . import mesh_batches, scene_shading, shaders, surfaces
+from . import lapped_on_render, mesh_batches, scene_shading, shaders, surfaces
 from .default_tams import resolve_tam, scene_default_tam
 
 
@@ -217,7 +217,11 @@ def geometry_mesh_key(obj: Any, settings: Any, hashed: dict[int, str | None] | N
 
 
 def collect_items(
-    depsgraph: Any, cache: dict | None = None, key_fn: Any = None, visible: Any = None
+    depsgraph: Any,
+    cache: dict | None = None,
+    key_fn: Any = None,
+    visible: Any = None,
+    lapped_notes: list[str] | None = None,
 ) -> list[DrawItem]:
     """Every surface instance of the evaluated depsgraph (those only casting a shadow too: see
     ``DrawItem.drawn``; objects with no surface at all, such as a fog box, are left out).
@@ -225,6 +229,8 @@ def collect_items(
     ``cache`` maps mesh keys (``key_fn(obj, settings)``, default ``mesh_key``: valid within one frame) to
     arrays; the viewport passes a persistent cache with name-based keys and drops entries on updates.
     ``visible(original_object)`` filters objects that are not instances (the viewport's eye toggles).
+    ``lapped_notes``: a final render's list for notes; given, meshes without a UV map or lapped patches get
+    lapped patches made on render (lapped_on_render.py).
     """
     cache = {} if cache is None else cache
     key_fn = key_fn or mesh_key
@@ -250,6 +256,8 @@ def collect_items(
         arrays = cached_arrays(cache, key, obj, s, with_edges, muv, tuv)
         if arrays is None or arrays.empty:
             continue
+        if lapped_notes is not None:
+            arrays = lapped_on_render.with_patches(obj, scene, s, arrays, lapped_notes)
         items.append(make_item(obj, inst.matrix_world, arrays, key, scene, shading, slots, scene_default))
     return items
 

@@ -252,13 +252,20 @@ def render_frame(
     w, h = width * ss, height * ss
     view = camera_view(depsgraph, camera, w, h)
     hashed: dict[int, str | None] = {}  # pointers are valid within this frame's depsgraph only
-    items = collect_items(depsgraph, _RENDER_ARRAYS, key_fn=lambda obj, s: geometry_mesh_key(obj, s, hashed))
+    lapped_notes: list[str] = []
+    items = collect_items(
+        depsgraph,
+        _RENDER_ARRAYS,
+        key_fn=lambda obj, s: geometry_mesh_key(obj, s, hashed),
+        lapped_notes=lapped_notes,
+    )
     drawn = {it.key for it in items if it.key[0] == "geometry"}
     for key in [k for k in _RENDER_ARRAYS if k not in drawn]:
         del _RENDER_ARRAYS[key]
     drawer = _RENDER_DRAWER
     drawer.size_for(s, height, ss)
     frame = prepare_lights(depsgraph, items, drawer, screen=(view, w, h))
+    frame.notes.extend(n for n in lapped_notes if n not in frame.notes)
     ubo = make_scene_ubo(s, view, frame)
     transparent = scene.render.film_transparent
     paper = tuple(s.paper_color)

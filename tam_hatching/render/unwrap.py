@@ -104,7 +104,7 @@ def _meshes(objects: list[Any]) -> dict[int, tuple[Any, Any]]:
     return out
 
 
-def _stroke_angle(obj: Any, scene: Any) -> float:
+def stroke_angle(obj: Any, scene: Any) -> float:
     """The direction of the TAM's strokes in its tile (radians from u), the one the field maps onto: its
     style's angle (a drawn TAM without one: along u).
     """
@@ -126,10 +126,9 @@ def _split_faces(polygons: np.ndarray, face_patch: np.ndarray) -> int:
     return len(np.unique(polygons[differs]))
 
 
-def lapped_arrays(mesh: Any, tiles_per_unit: float, stroke_angle: float) -> tuple[np.ndarray, int, int]:
-    """The LAPPED_ATTRIBUTES values (slots, corners, 3) of a base mesh, the patch count and the count of
-    faces wider than a patch (``_split_faces``).  Reads the mesh only; ValueError (from the core) where its
-    geometry cannot be used.
+def base_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """What lapped patches are made from, read from a mesh: vertex positions (V, 3) float64, triangles'
+    vertices and loops (T, 3) int64 and each triangle's polygon (T,).
     """
     mesh.calc_loop_triangles()
     n_tri = len(mesh.loop_triangles)
@@ -141,7 +140,21 @@ def lapped_arrays(mesh: Any, tiles_per_unit: float, stroke_angle: float) -> tupl
     mesh.loop_triangles.foreach_get("loops", tri_loops)
     polygons = np.empty(n_tri, np.int64)
     mesh.loop_triangles.foreach_get("polygon_index", polygons)
-    geo = MeshGeometry.of(co.reshape(-1, 3), tri_verts.reshape(-1, 3))
+    return co.reshape(-1, 3), tri_verts.reshape(-1, 3), tri_loops.reshape(-1, 3), polygons
+
+
+def lapped_values(
+    arrays: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    n_loops: int,
+    tiles_per_unit: float,
+    stroke_angle: float,
+) -> tuple[np.ndarray, int, int]:
+    """The LAPPED_ATTRIBUTES values (slots, corners, 3) of a mesh's ``base_arrays``, the patch count and
+    the count of faces wider than a patch (``_split_faces``); ValueError (from the core) where its geometry
+    cannot be used.
+    """
+    co, tri_verts, tri_loops, polygons = arrays
+    geo = MeshGeometry.of(co, tri_verts)
     field = direction_field(geo)
     # A narrower soft border than the core's default (0.15 of the radius, against 0.3): about as wide as
     # the shader's tile patches blend (TILE_BAND), and half the surface less in two patches' overlap,
@@ -155,12 +168,16 @@ def lapped_arrays(mesh: Any, tiles_per_unit: float, stroke_angle: float) -> tupl
         polygons=polygons,
         blend=LAPPED_BLEND,
     )
-    out = np.zeros((len(LAPPED_ATTRIBUTES), len(mesh.loops), 3), np.float32)
-    loops = tri_loops.reshape(-1, 3)
+    out = np.zeros((len(LAPPED_ATTRIBUTES), n_loops, 3), np.float32)
     # Coordinates in object units: the stroke scale turns them into tiles (stroke_xform in the shader).
-    out[:, loops, :2] = np.moveaxis(lp.corner_uv, 2, 0) / tiles_per_unit
-    out[:, loops, 2] = np.moveaxis(lp.corner_weight, 2, 0)
+    out[:, tri_loops, :2] = np.moveaxis(lp.corner_uv, 2, 0) / tiles_per_unit
+    out[:, tri_loops, 2] = np.moveaxis(lp.corner_weight, 2, 0)
     return out, len(lp.seeds), _split_faces(polygons, lp.face_patch)
+
+
+def lapped_arrays(mesh: Any, tiles_per_unit: float, stroke_angle: float) -> tuple[np.ndarray, int, int]:
+    """``lapped_values`` of a base mesh (read only)."""
+    return lapped_values(base_arrays(mesh), len(mesh.loops), tiles_per_unit, stroke_angle)
 
 
 def _write_lapped(mesh: Any, values: np.ndarray) -> None:
@@ -197,7 +214,7 @@ def unwrap_lapped(context: Any, objects: list[Any]) -> LappedSummary:
     for mesh, obj in _meshes(objects).values():
         try:
             values, patches, split = lapped_arrays(
-                mesh, obj.tam_hatching.stroke_scale, _stroke_angle(obj, context.scene)
+                mesh, obj.tam_hatching.stroke_scale, stroke_angle(obj, context.scene)
             )
         except ValueError as exc:
             raise UnwrapError(f"'{obj.name}': {exc}{UNCHANGED}") from exc

@@ -10,7 +10,7 @@ import bpy
 
 from ..core.builtins import builtin_sizes
 from ..nodes import assets
-from ..render import color_management, mesh_batches, pipeline
+from ..render import color_management, lapped_on_render, mesh_batches, pipeline
 from ..render.engine import ENGINE_ID
 from .common import _prop, draw_cost
 
@@ -65,6 +65,9 @@ class TAM_PT_object(_ObjectPanel, bpy.types.Panel):
             layer = mesh_batches.uv_layer(mesh, settings.uv_map)
             if mesh_batches.has_lapped(mesh):
                 col.label(text="Lapped patches (Unwrap for Hatching): UV maps unused", icon="INFO")
+            elif layer is None and lapped_on_render.applies(context.object, context.scene):
+                col.label(text="No UV map: lapped patches made on render", icon="INFO")
+                col.label(text="(the viewport: box projection)", icon="BLANK1")
             elif layer is None:
                 col.label(text="No UV map: box projection from object coordinates", icon="INFO")
             elif settings.uv_map and layer.name != settings.uv_map:
@@ -151,6 +154,7 @@ class TAM_PT_render(_RenderPanel, bpy.types.Panel):
         _prop(col, s, "light_scale")
         _prop(col, s, "stroke_size")
         _prop(col, s, "supersample")
+        _prop(col, s, "lapped_on_render")
         _prop(col, s, "use_solid_preview")
         note = color_management.ui_note(context.scene)
         if note:

@@ -160,6 +160,7 @@ bpy.ops.mesh.primitive_uv_sphere_add(radius=1.0)
 sphere = bpy.context.object
 while sphere.data.uv_layers:
     sphere.data.uv_layers.remove(sphere.data.uv_layers[0])
+scene.tam_hatching.lapped_on_render = False  # not patches made on render
 report["no_uvs"] = render_png(f"{out}/no_uvs.png")
 
 # An empty mesh next to it, and a mesh of loose vertices only.

@@ -36,6 +36,7 @@ paths = {"island": mesh_batches.object_arrays(plane).islands[0].tolist()}
 for mapping in ("uv", "box"):
     if mapping == "box":
         plane.data.uv_layers.remove(plane.data.uv_layers[0])
+        scene.tam_hatching.lapped_on_render = False  # the box projection, not patches made on render
         plane.tam_hatching.stroke_scale = tiles / 2.0  # tiles per object unit
     for on in (False, True):
         plane.tam_hatching.tile_variation = on

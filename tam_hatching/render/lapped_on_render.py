@@ -1,0 +1,158 @@
+"""Lapped patches made on render for meshes that have neither a UV map nor patches of their own.
+
+Final renders (F12, animation, the command line) draw such a mesh through lapped patches (unwrap.py's,
+the same as Unwrap for Hatching makes) instead of the box projection, so strokes follow the form without
+a step by hand. They are made from the base mesh (the object's original data, before modifiers, shape
+keys and armatures), so a deformed mesh carries them as it carries the operator's, and are never written
+to it: the mesh data stays as the user left it. They are kept in memory across frames and on disk by the
+base mesh's content (core/lapped_cache.py, beside the built-in TAMs: TAM_HATCHING_CACHE moves both), so a
+farm's processes make them once. Where the evaluated mesh's topology differs from the base mesh (a
+Subdivision Surface, a Remesh, geometry nodes) the per-corner values cannot be carried over, and a mesh
+over MAX_TRIANGLES would hold the first frame for long: both keep the box projection, with a note.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections import OrderedDict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..core import lapped_cache
+from ..nodes.assets import cache_dir
+from . import mesh_batches, unwrap
+from .mesh_batches import LAPPED_ATTRIBUTES, MeshArrays
+
+MAX_TRIANGLES = 100_000  # about 3 s on a 2-core machine, once (then cached)
+_KEEP_IN_MEMORY = 16  # meshes' patches kept in memory
+_MEMORY: OrderedDict[str, np.ndarray] = OrderedDict()
+
+
+def _folder() -> Path | None:
+    try:
+        return cache_dir() / "lapped"
+    except OSError:
+        return None
+
+
+def _ints(collection: Any, prop: str, n: int) -> np.ndarray:
+    out = np.empty(n, np.int64)
+    if n:
+        collection.foreach_get(prop, out)
+    return out
+
+
+def same_topology(evaluated: Any, base: Any) -> bool:
+    """Whether an evaluated mesh has its base mesh's vertices, faces and face corners, in the same order
+    (what deforming modifiers, shape keys and armatures keep), so per-corner values carry over.
+    """
+    counts = [(len(m.vertices), len(m.loops), len(m.polygons)) for m in (evaluated, base)]
+    if counts[0] != counts[1]:
+        return False
+    _, n_loops, n_faces = counts[0]
+    return bool(
+        np.array_equal(
+            _ints(evaluated.loops, "vertex_index", n_loops), _ints(base.loops, "vertex_index", n_loops)
+        )
+        and np.array_equal(
+            _ints(evaluated.polygons, "loop_start", n_faces), _ints(base.polygons, "loop_start", n_faces)
+        )
+    )
+
+
+def patches(
+    obj: Any, base_obj: Any, tiles_per_unit: float, angle: float, notes: list[str]
+) -> np.ndarray | None:
+    """The LAPPED_ATTRIBUTES values (slots, corners, 3) for an evaluated mesh object from its base mesh
+    (``base_obj``'s data), at ``tiles_per_unit`` and the TAM's stroke ``angle``: from memory, the disk
+    cache, else made (and cached). None (a note said why) keeps the box projection.
+    """
+    base = base_obj.data
+    name = base_obj.name
+    if base is None or not hasattr(base, "loops"):
+        return None
+    if not same_topology(obj.data, base):
+        notes.append(
+            f"'{name}' has no UV map and modifiers that change its topology: box projection (Unwrap for "
+            "Hatching puts lapped patches on the base mesh, which such modifiers carry)"
+        )
+        return None
+    n_loops, n_faces = len(base.loops), len(base.polygons)
+    n_tri = int(np.maximum(_ints(base.polygons, "loop_total", n_faces) - 2, 0).sum())
+    if n_tri > MAX_TRIANGLES:
+        notes.append(
+            f"'{name}' has no UV map and {n_tri} triangles, more than the {MAX_TRIANGLES} lapped patches "
+            "are made for on render: box projection (Unwrap for Hatching makes them, up to "
+            f"{unwrap.MAX_LAPPED_TRIANGLES})"
+        )
+        return None
+    if n_tri == 0:
+        return None
+    arrays = unwrap.base_arrays(base)
+    params = ("lapped on render", float(tiles_per_unit), float(angle), unwrap.LAPPED_BLEND, n_loops)
+    key = lapped_cache.mesh_key(arrays, params)
+    values = _MEMORY.get(key)
+    if values is not None:
+        _MEMORY.move_to_end(key)
+        return values
+    shape = (len(LAPPED_ATTRIBUTES), n_loops, 3)
+    folder = _folder()
+    values = lapped_cache.load(folder, key, shape) if folder is not None else None
+    if values is None:
+        t0 = time.perf_counter()
+        try:
+            values, n_patches, split = unwrap.lapped_values(arrays, n_loops, tiles_per_unit, angle)
+        except ValueError as exc:
+            notes.append(
+                f"'{name}' has no UV map and lapped patches cannot be made for it ({exc}): box projection"
+            )
+            return None
+        path = lapped_cache.save(folder, key, values) if folder is not None else None
+        where = f"cached in {path}" if path is not None else "not cached (the cache folder cannot be written)"
+        wide = f"; {split} faces wider than a patch" if split else ""
+        print(
+            f"TAM Hatching: lapped patches for '{name}' on render: {n_tri} triangles, {n_patches} patches in "
+            f"{time.perf_counter() - t0:.1f} s{wide}, {where}",
+            flush=True,
+        )
+    _MEMORY[key] = values
+    while len(_MEMORY) > _KEEP_IN_MEMORY:
+        _MEMORY.popitem(last=False)
+    return values
+
+
+def with_patches(obj: Any, scene: Any, settings: Any, arrays: MeshArrays, notes: list[str]) -> MeshArrays:
+    """``arrays`` drawn through lapped patches made on render where the object wants them (a mesh without
+    a UV map or patches, the scene's Lapped Patches on Render on), else ``arrays`` as they are.
+    """
+    if arrays.has_uv or arrays.lapped is not None or obj.type != "MESH" or obj.data is None:
+        return arrays
+    if not getattr(scene.tam_hatching, "lapped_on_render", False):
+        return arrays
+    base_obj = getattr(obj, "original", None) or obj
+    wanted = (float(settings.stroke_scale), unwrap.stroke_angle(base_obj, scene))
+    # The arrays of an unchanged mesh come back from the frames' cache: so does their patched twin.
+    memo = getattr(arrays, "_with_patches", None)
+    if memo is not None and memo[0] == wanted:
+        out: MeshArrays = memo[1]
+        return out
+    values = patches(obj, base_obj, *wanted, notes)
+    out = arrays if values is None else dataclasses.replace(arrays, lapped=values)
+    arrays._with_patches = (wanted, out)  # type: ignore[attr-defined]
+    return out
+
+
+def applies(obj: Any, scene: Any) -> bool:
+    """Whether a (base) mesh object would get lapped patches on render: no UV map, no patches of its own
+    and the scene's setting on (for the object panel's note).
+    """
+    mesh = obj.data if obj.type == "MESH" else None
+    return bool(
+        mesh is not None
+        and getattr(scene.tam_hatching, "lapped_on_render", False)
+        and len(mesh.uv_layers) == 0
+        and not mesh_batches.has_lapped(mesh)
+    )

@@ -1,0 +1,252 @@
+"""Lapped patches made on render (lapped_on_render.py): a mesh with no UV map and no patches of its own is
+drawn on its first F12 with strokes that follow the form, as Unwrap for Hatching would draw it, its data
+left as it was; a second process reads the patches from the disk cache; a deforming mesh carries them; a
+mesh whose modifiers change its topology keeps the box projection, with a note.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from helpers.blender import run_bpy
+from helpers.render_scene import SCENE_PRELUDE, darkness, read_png, tam_file
+from helpers.stroke_field import PRINCIPAL_DIRECTIONS, angle_error, grid, hatched, interior
+
+pytestmark = pytest.mark.blender
+
+RES = 480
+STEP = 4  # px between the grid pixels measured
+
+TORUS = (
+    SCENE_PRELUDE
+    + PRINCIPAL_DIRECTIONS
+    + r"""
+import os
+import time
+from pathlib import Path
+from tam_hatching.render import mesh_batches
+tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+setup_render(res=res)
+tam = load_tam(tam_path)
+ORTHO = 3.0
+cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
+add_sun(theta=math.radians(50), phi=math.radians(30))
+bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
+torus = bpy.context.object
+bpy.ops.object.shade_smooth()
+torus.data.uv_layers.remove(torus.data.uv_layers[0])
+torus.tam_hatching.tam = tam
+torus.tam_hatching.stroke_scale = 4.0
+
+
+def state(mesh):
+    # Every attribute's bytes (mesh_batches.geometry_key hashes them all), the UV maps, the names.
+    return [mesh_batches.geometry_key(mesh), len(mesh.uv_layers), sorted(a.name for a in mesh.attributes)]
+
+
+def timed_render(name):
+    t0 = time.perf_counter()
+    path = render_png(f"{out}/{name}.png")
+    return path, time.perf_counter() - t0
+
+
+r = {"directions": principal_directions(torus, step).tolist(), "setting": scene.tam_hatching.lapped_on_render}
+before = state(torus.data)
+r["first"], r["first seconds"] = timed_render("first")  # the default: patches made on render
+r["again"], r["again seconds"] = timed_render("again")
+r["unchanged"] = state(torus.data) == before
+folder = Path(os.environ["TAM_HATCHING_CACHE"]) / "lapped"
+r["cache files"] = sorted(p.name for p in folder.glob("*.npz"))
+scene.tam_hatching.lapped_on_render = False
+r["box"] = render_png(f"{out}/box.png")
+# A Subdivision Surface changes the topology: the box projection, with a note.
+subsurf = torus.modifiers.new("subsurf", "SUBSURF")
+scene.tam_hatching.lapped_on_render = True
+r["subsurf"] = render_png(f"{out}/subsurf.png")
+scene.tam_hatching.lapped_on_render = False
+r["subsurf box"] = render_png(f"{out}/subsurf_box.png")
+torus.modifiers.remove(subsurf)
+# Unwrap for Hatching writes the same patches onto the mesh: the same strokes.
+bpy.ops.object.select_all(action="DESELECT")
+torus.select_set(True)
+bpy.context.view_layer.objects.active = torus
+r["unwrap"] = sorted(bpy.ops.tam.unwrap_for_hatching(method="LAPPED"))
+r["operator"] = render_png(f"{out}/operator.png")
+emit(r)
+"""
+)
+
+
+@pytest.mark.slow
+def test_a_mesh_without_uvs_gets_lapped_patches_on_its_first_render(
+    tmp_path, tmp_path_factory, blender_user_dirs
+):
+    tam = tam_file(tmp_path_factory)
+    cache = tmp_path / "cache"
+    args = [str(tam), str(tmp_path), str(RES), str(STEP)]
+    run = run_bpy(TORUS, args=args, user_dirs=blender_user_dirs, env={"TAM_HATCHING_CACHE": str(cache)})
+    r = run.result
+    assert r["setting"] is True  # on by default
+    assert r["unwrap"] == ["FINISHED"]
+    directions = np.array(r["directions"])
+    inside = interior(np.isfinite(directions[0]))
+    figures = {}
+    for name in ("first", "again", "box", "operator"):
+        d = darkness(r[name])
+        mask = inside & grid(hatched(d), STEP, inside.shape)
+        figures[name] = float(np.median(angle_error(d, directions, mask, STEP)))
+    seconds = {k: round(r[k], 2) for k in ("first seconds", "again seconds")}
+    print({k: round(v, 2) for k, v in figures.items()}, seconds)
+    # Along the form on the first render, where the box projection turns the strokes every way (the
+    # figures of test_lapped: 7.0 against 25.2 degrees).
+    assert figures["first"] <= 15.0 < 20.0 < figures["box"]
+    # Exactly the strokes of Unwrap for Hatching's patches, and of the next frame (kept in memory).
+    first = read_png(r["first"])
+    assert np.array_equal(first, read_png(r["operator"]))
+    assert np.array_equal(first, read_png(r["again"]))
+    # Made on render only: the mesh's attributes and UV maps as they were, no patches written to it.
+    assert r["unchanged"]
+    assert len(r["cache files"]) == 1
+    assert "lapped patches for 'Torus' on render" in run.stdout
+    # Modifiers that change the topology: the box projection, said once.
+    assert np.array_equal(read_png(r["subsurf"]), read_png(r["subsurf box"]))
+    assert "'Torus' has no UV map and modifiers that change its topology" in run.stdout
+
+
+CACHED = (
+    SCENE_PRELUDE
+    + r"""
+import os
+import time
+from tam_hatching.render import lapped_on_render
+tam_path, out = sys.argv[1], sys.argv[2]
+setup_render(res=160)
+tam = load_tam(tam_path)
+add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=3.0)
+add_sun(theta=math.radians(50), phi=math.radians(30))
+bpy.ops.mesh.primitive_torus_add(major_segments=192, minor_segments=64)  # 24,576 triangles
+torus = bpy.context.object
+torus.data.uv_layers.remove(torus.data.uv_layers[0])
+torus.tam_hatching.tam = tam
+torus.tam_hatching.stroke_scale = 4.0
+r = {}
+for name in sys.argv[3:]:
+    if name == "empty cache":  # the control: nothing on disk, nothing in memory
+        os.environ["TAM_HATCHING_CACHE"] = os.environ["TAM_HATCHING_CACHE"] + "-empty"
+        lapped_on_render._MEMORY.clear()
+        pipeline._RENDER_ARRAYS.clear()  # the frames' arrays, which keep their patched twin
+    print(f"-- {name}", flush=True)
+    t0 = time.perf_counter()
+    r[name] = render_png(f"{out}/{name}.png")
+    r[name + " seconds"] = time.perf_counter() - t0
+emit(r)
+"""
+)
+
+
+@pytest.mark.slow
+def test_a_second_process_reads_the_patches_from_the_cache(tmp_path, tmp_path_factory, blender_user_dirs):
+    tam = tam_file(tmp_path_factory)
+    env = {"TAM_HATCHING_CACHE": str(tmp_path / "cache")}
+    first = run_bpy(
+        CACHED, args=[str(tam), str(tmp_path / "a"), "first"], user_dirs=blender_user_dirs, env=env
+    )
+    second = run_bpy(
+        CACHED,
+        args=[str(tam), str(tmp_path / "b"), "cached", "empty cache"],
+        user_dirs=blender_user_dirs,
+        env=env,
+    )
+    made = "lapped patches for 'Torus' on render"
+    reports = second.stdout.split("-- empty cache")
+    seconds = {k: round(v, 2) for run in (first, second) for k, v in run.result.items() if "seconds" in k}
+    print(seconds)
+    assert made in first.stdout  # the first process makes them
+    assert made not in reports[0]  # the second reads them
+    assert made in reports[1]  # the control: with an empty cache it makes them again
+    a, b, c = (
+        read_png(x) for x in (first.result["first"], second.result["cached"], second.result["empty cache"])
+    )
+    assert np.array_equal(a, b) and np.array_equal(a, c)
+    assert darkness(first.result["first"]).mean() > 0.02  # the torus is drawn
+
+
+DEFORMED = (
+    SCENE_PRELUDE
+    + r"""
+import json
+tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
+tube = json.loads(open(sys.argv[4]).read())
+setup_render(res=res)
+tam = load_tam(tam_path)
+add_camera(location=(0, -5, 0), rotation=(math.pi / 2, 0, 0), ortho=res / 100.0)  # 100 px per metre
+add_sun(theta=math.radians(60), phi=math.radians(-40))
+# A tube (radius 0.5, height 2, no UV map) moved 0.3 m along x by a shape key and by an armature bone.
+mesh = bpy.data.meshes.new("tube")
+mesh.from_pydata([tuple(p) for p in tube["positions"]], [], [tuple(t) for t in tube["triangles"]])
+mesh.shade_smooth()
+cyl = bpy.data.objects.new("tube", mesh)
+scene.collection.objects.link(cyl)
+cyl.location.x = -0.15
+cyl.tam_hatching.tam = tam
+cyl.tam_hatching.stroke_scale = 2.0
+cyl.shape_key_add(name="Basis")
+key = cyl.shape_key_add(name="moved")
+for point in key.data:
+    point.co.x += 0.3
+key.value = 0.0
+arm_data = bpy.data.armatures.new("rig")
+rig = bpy.data.objects.new("rig", arm_data)
+scene.collection.objects.link(rig)
+bpy.context.view_layer.objects.active = rig
+bpy.ops.object.mode_set(mode="EDIT")
+bone = arm_data.edit_bones.new("bone")
+bone.head, bone.tail = (0, 0, -1), (0, 0, 1)
+bpy.ops.object.mode_set(mode="OBJECT")
+cyl.vertex_groups.new(name="bone").add(list(range(len(mesh.vertices))), 1.0, "REPLACE")
+cyl.modifiers.new("rig", "ARMATURE").object = rig
+pose = rig.pose.bones["bone"]
+result = {}
+for on in (False, True):
+    scene.tam_hatching.lapped_on_render = on
+    result[f"{on} rest"] = render_png(f"{out}/{on}_rest.png")
+    key.value = 1.0
+    result[f"{on} shape key"] = render_png(f"{out}/{on}_key.png")
+    key.value = 0.0
+    pose.location = (0.3, 0, 0)
+    result[f"{on} bone"] = render_png(f"{out}/{on}_bone.png")
+    pose.location = (0, 0, 0)
+emit(result)
+"""
+)
+
+
+@pytest.mark.slow
+def test_patches_made_on_render_stick_to_a_deforming_mesh(tmp_path, tmp_path_factory, blender_user_dirs):
+    import json
+
+    from helpers import meshes
+
+    res, shift = 320, 30
+    tam = tam_file(tmp_path_factory)
+    p, t = meshes.cylinder(radius=0.5, height=2.0, nu=64, nv=40)[:2]
+    tube = tmp_path / "tube.json"
+    tube.write_text(json.dumps({"positions": p.tolist(), "triangles": t.tolist()}))
+    args = [str(tam), str(tmp_path), str(res), str(tube)]
+    env = {"TAM_HATCHING_CACHE": str(tmp_path / "cache")}
+    r = run_bpy(DEFORMED, args=args, user_dirs=blender_user_dirs, env=env).result
+    # As test_lapped's deformation test: pixels inside the tube in both frames, 4 px from its outline.
+    px = (np.arange(res) + 0.5 - res / 2) / 100.0
+    inside_x = (px > -0.65 + 0.3 + 0.04) & (px < 0.35 - 0.04)
+    mask = (np.abs(px) < 1.0 - 0.04)[:, None] & inside_x[None, :]
+    residual = {}
+    for on in (False, True):
+        carried = np.roll(darkness(r[f"{on} rest"]), shift, axis=1)  # the first frame carried along
+        for motion in ("shape key", "bone"):
+            moved = darkness(r[f"{on} {motion}"])
+            residual[f"{'lapped' if on else 'box'} {motion}"] = float(np.abs(moved - carried)[mask].mean())
+    print({k: round(v, 4) for k, v in residual.items()})
+    for motion in ("shape key", "bone"):
+        assert residual[f"box {motion}"] > 0.1, motion  # the box projection swims
+        assert residual[f"lapped {motion}"] <= 0.02, motion  # made from the base mesh: carried along
