@@ -19,11 +19,15 @@ import bpy
 from .nodes import assets, eevee_group
 from .render.engine import ENGINE_ID
 
-DEFAULTS_VERSION = 2  # 2: the 512 px default TAM (5 levels) at Stroke Scale 2
+# 2: the 512 px default TAM (5 levels) at Stroke Scale 2; 3: lapped patches made on render for meshes
+# without a UV map
+DEFAULTS_VERSION = 3
 
 # What version 1 drew with, where a file left the property unset.
 _V1_SCENE = {"default_size": 256, "default_levels": 4}
 _V1_OBJECT = {"stroke_scale": 4.0}
+# What versions 1 and 2 drew with: meshes without a UV map through the box projection.
+_V2_SCENE = {"lapped_on_render": False}
 
 
 def _local(blocks: Any) -> list[Any]:
@@ -65,15 +69,23 @@ def version_file() -> int:
     """
     scenes = _local(bpy.data.scenes)
     changed = 0
-    stamped = any(s.tam_hatching.defaults_version >= DEFAULTS_VERSION for s in scenes)
-    if not stamped and uses_tam_hatching():
-        changed = sum(_set_unset(s, _V1_SCENE) for s in scenes)
-        changed += sum(_set_unset(ob, _V1_OBJECT) for ob in assets.assignable(_local(bpy.data.objects)))
+    version = max((s.tam_hatching.defaults_version for s in scenes), default=DEFAULTS_VERSION)
+    if version < DEFAULTS_VERSION and uses_tam_hatching():
+        kept = []
+        if version < 2:
+            v1 = sum(_set_unset(s, _V1_SCENE) for s in scenes)
+            v1 += sum(_set_unset(ob, _V1_OBJECT) for ob in assets.assignable(_local(bpy.data.objects)))
+            if v1:
+                kept.append("Stroke Scale 4, a 256 px default TAM of 4 levels")
+            changed += v1
+        v2 = sum(_set_unset(s, _V2_SCENE) for s in scenes)
+        if v2:
+            kept.append("the box projection on meshes without a UV map (Lapped Patches on Render off)")
+        changed += v2
         if changed:
             print(
                 f"TAM Hatching: a file from an earlier version: kept its look by setting {changed} "
-                "properties it left at the earlier defaults (Stroke Scale 4, a 256 px default TAM of 4 "
-                "levels)",
+                f"properties it left at the earlier defaults ({'; '.join(kept)})",
                 flush=True,
             )
     stamp_file()

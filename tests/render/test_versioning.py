@@ -42,6 +42,7 @@ def state():
         "size": [sc.tam_hatching.default_size, sc.tam_hatching.default_levels],
         "stamp": [sc.tam_hatching.defaults_version, sc.tam_hatching.is_property_set("defaults_version")],
         "kept": [kept.tam_hatching.stroke_scale, kept.tam_hatching.lod_bias] if kept else None,
+        "lapped": [sc.tam_hatching.lapped_on_render, sc.tam_hatching.is_property_set("lapped_on_render")],
     }
 
 
@@ -70,6 +71,13 @@ ob.tam_hatching.property_unset("stroke_scale")
 sc.tam_hatching.property_unset("default_size")
 sc.tam_hatching.property_unset("default_levels")
 bpy.ops.wm.save_as_mainfile(filepath=out + "/now.blend")
+# As version 2 saved it: stamped 2, Lapped Patches on Render (new in 3) not stored.
+sc.tam_hatching.defaults_version = 2
+tam_hatching.unregister()
+bpy.ops.wm.save_as_mainfile(filepath=out + "/version2.blend")
+tam_hatching.register()
+bpy.ops.wm.open_mainfile(filepath=out + "/now.blend")
+sc = bpy.context.scene
 sc.tam_hatching.default_levels = 3
 # Out of view, set by the user: a Stroke Scale that is neither default, and a level bias.
 bpy.ops.mesh.primitive_cube_add(location=(0.0, -10.0, 0.0))
@@ -93,6 +101,8 @@ res["now"] = state()
 render("now_opened")
 bpy.ops.wm.open_mainfile(filepath=out + "/other.blend")
 res["other"] = state()
+bpy.ops.wm.open_mainfile(filepath=out + "/version2.blend")
+res["version2"] = state()
 # Opened while the add-on was off, then enabled: versioned as it registers.
 tam_hatching.unregister()
 bpy.ops.wm.open_mainfile(filepath=out + "/earlier_copy.blend")
@@ -110,7 +120,13 @@ def test_files_from_before_keep_their_look_and_new_ones_get_the_new_defaults(
 ) -> None:
     r = run_bpy(SNIPPET, args=[str(tmp_path)], user_dirs=blender_user_dirs).result
     # Stamped in memory as soon as it is opened (so an auto-save carries the stamp too).
-    current_defaults = {"stroke_scale": [2.0, False], "size": [512, 5], "stamp": [2, True], "kept": None}
+    current_defaults = {
+        "stroke_scale": [2.0, False],
+        "size": [512, 5],
+        "stamp": [3, True],
+        "kept": None,
+        "lapped": [True, False],
+    }
     assert r["new_scene"] == current_defaults
     # Opened: the earlier defaults written where the file left them unset (the sphere's Stroke Scale, the
     # default TAM's size), what the user set kept (3 levels; the other object's Stroke Scale 3 and level
@@ -118,13 +134,16 @@ def test_files_from_before_keep_their_look_and_new_ones_get_the_new_defaults(
     assert r["earlier"] == {
         "stroke_scale": [4.0, True],
         "size": [256, 3],
-        "stamp": [2, True],
+        "stamp": [3, True],
         "kept": [3.0, -1.0],
+        "lapped": [False, True],  # meshes without a UV map keep the box projection
     }
     assert r["earlier_saved_again"] == r["earlier"]
     assert r["now"] == current_defaults
     assert r["other"] == current_defaults
     assert r["enabled_over"] == r["earlier"]
+    # Saved by version 2: only what changed since (Lapped Patches on Render) is written.
+    assert r["version2"] == {**current_defaults, "lapped": [False, True]}
 
     earlier, opened = read_png(tmp_path / "earlier.png"), read_png(tmp_path / "earlier_opened.png")
     current, now = read_png(tmp_path / "current.png"), read_png(tmp_path / "now_opened.png")
