@@ -119,8 +119,7 @@ def build(frames: int = FRAMES, resolution: tuple[int, int] = (640, 480), ground
     mod = suzanne.modifiers.new("Subdivision", "SUBSURF")
     mod.levels = mod.render_levels = 2
     bpy.ops.object.shade_smooth()
-    # No UV map: the box projection from object coordinates keeps one stroke direction over the whole
-    # head, where Suzanne's UV islands would each turn the hatching their own way.
+    # No UV map (Suzanne's UV islands would each turn the hatching their own way): lapped patches instead.
     while suzanne.data.uv_layers:
         suzanne.data.uv_layers.remove(suzanne.data.uv_layers[0])
     s = suzanne.tam_hatching
@@ -128,6 +127,12 @@ def build(frames: int = FRAMES, resolution: tuple[int, int] = (640, 480), ground
     # Tiles per unit: big enough tiles that the fine levels (long strokes) show (the 512 px default TAM at
     # 0.375 has the texels per unit that the 256 px one had at 0.75, over tiles twice as wide).
     s.stroke_scale = 0.375
+    # Strokes that follow the form: Unwrap for Hatching's lapped patches on the base mesh, which the
+    # Subdivision Surface carries (patches made on render need the base mesh's own topology).
+    bpy.ops.object.select_all(action="DESELECT")
+    suzanne.select_set(True)
+    bpy.context.view_layer.objects.active = suzanne
+    bpy.ops.tam.unwrap_for_hatching(method="LAPPED")
 
     bpy.ops.mesh.primitive_uv_sphere_add(segments=64, ring_count=32, radius=1.0, location=(1.4, 0.3, 0.0))
     globe = bpy.context.active_object

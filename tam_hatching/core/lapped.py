@@ -421,7 +421,10 @@ def lapped_patches(
 
     tiles_per_unit: TAM tiles per mesh unit along u and v (the coordinates' scale).
     spacing: about the distance between seeds (the seed grid's cell), mesh units; a splotch's radius is
-    0.8 of it; default 3 tiles (3 / tiles_per_unit).
+    0.8 of it; default 3 tiles (3 / tiles_per_unit), at most the bounding box's diagonal (tiles as large
+    as the object would make one patch of it all, its coordinates laid along one path tree, whose cuts
+    and stretch show: the demo's Suzanne at 0.375 tiles per unit drew 0.396 of its threshold strokes'
+    pixels mid-grey with 3 patches, 0.382 with 5, the box projection 0.378).
     stroke_angle: radians from the tile's +u axis towards +v of the TAM's strokes; the field's direction
     maps onto it (0: +u follows the field).
     slots: K, the patches kept per triangle (2 or 3 suit a renderer; 1 gives hard patch borders).
@@ -438,7 +441,7 @@ def lapped_patches(
     scale = float(tiles_per_unit)
     if not np.isfinite(scale) or scale <= 0:
         raise ValueError(f"tiles_per_unit must be a positive number, got {tiles_per_unit}")
-    spacing = 3.0 / scale if spacing is None else float(spacing)
+    spacing = min(3.0 / scale, geo.diagonal) if spacing is None else float(spacing)
     if not np.isfinite(spacing) or spacing <= 0:
         raise ValueError(f"spacing must be a positive length, got {spacing}")
     if not 1 <= slots <= 8:

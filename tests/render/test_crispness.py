@@ -34,7 +34,7 @@ from tam_hatching import demo_scene
 from tam_hatching.core import measure, pack
 from tam_hatching.core.generate import generate
 from tam_hatching.nodes import assets
-from tam_hatching.render import pipeline
+from tam_hatching.render import mesh_batches, pipeline
 
 out = sys.argv[1]
 tam_hatching.register()
@@ -47,6 +47,12 @@ scene.frame_set(scene.frame_start + 23)  # the demo's schemes still
 scene.tam_hatching.tone_from = "SIMPLE"
 bpy.data.objects["Key"].data.energy = 1.0
 bpy.data.objects["Fill"].data.energy = 0.3
+# And Suzanne through the box projection they were measured with, not the demo's lapped patches: where two
+# patches overlap their patterns multiply, so both patterns' anti-aliased edges show (the wide strokes'
+# threshold share 0.377 to 0.396 over the patch layouts tried, against 0.378 with the box projection).
+suzanne = bpy.data.objects["Suzanne"].data
+for name in mesh_batches.LAPPED_ATTRIBUTES:
+    suzanne.attributes.remove(suzanne.attributes[name])
 meshes = [obj for obj in scene.objects if obj.type == "MESH"]
 
 
