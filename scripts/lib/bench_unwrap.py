@@ -15,12 +15,18 @@ import numpy as np
 from _blender import enable_addon
 
 FRAMES = 6  # per path, interleaved
+GOAL_SECONDS = 3.0  # the lapped unwrap of about 50k faces
+GOAL_RATIO = 1.3  # the lapped frame against the UV map's
 
 
 def _timed(fn):
     w, c = time.perf_counter(), time.process_time()
     out = fn()
     return out, time.perf_counter() - w, time.process_time() - c
+
+
+def _against(value: float, goal: float) -> str:
+    return f"met ({value / goal:.2f} of it)" if value <= goal else f"missed ({value / goal:.2f}x it)"
 
 
 def _unwrap(bpy, ob, method: str) -> tuple[float, float]:
@@ -87,8 +93,8 @@ def main() -> int:
     scene = bpy.context.scene
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores; Blender {bpy.app.version_string}")
     print(f"load average at start: {os.getloadavg()[0]:.1f} (a shared machine: wall times grow with it)")
-    print("target: 50k faces in 3 s or less; seconds as wall/CPU\n")
-    print(f"{'mesh':10s}{'faces':>7s}{'tris':>7s}{'lapped':>12s}{'Smart UV':>12s}")
+    print(f"goal: the lapped unwrap of about 50k faces in {GOAL_SECONDS:g} s or less; seconds as wall/CPU\n")
+    print(f"{'mesh':10s}{'faces':>7s}{'tris':>7s}{'lapped':>12s}{'Smart UV':>12s}  lapped against the goal")
     meshes = _meshes(bpy)
     for ob in meshes:
         mesh = ob.data
@@ -102,7 +108,7 @@ def main() -> int:
         copy.tam_hatching.stroke_scale = _uv_scale(copy.data, ob.tam_hatching.stroke_scale, UV_NAME)
         print(
             f"{ob.name:10s}{len(mesh.polygons):7d}{len(mesh.loop_triangles):7d}"
-            f"{lap[0]:7.2f}/{lap[1]:4.2f}{smart[0]:7.2f}/{smart[1]:4.2f}"
+            f"{lap[0]:7.2f}/{lap[1]:4.2f}{smart[0]:7.2f}/{smart[1]:4.2f}  {_against(lap[0], GOAL_SECONDS)}"
         )
         ob["uv twin"] = copy.name
 
@@ -116,8 +122,10 @@ def main() -> int:
     sun.rotation_euler = (math.radians(50), 0.0, math.radians(30))
     scene.collection.objects.link(sun)
     print(f"\nrender frame, 640x480, one sun: seconds, median of {FRAMES} interleaved after a warm-up")
-    print(f"{'mesh':10s}{'lapped':>9s}{'UV map':>9s}{'ratio':>7s}   (target: at most 1.3x; the UV map at")
-    print("as many tiles per object unit)")
+    print(
+        f"goal: the lapped frame at most {GOAL_RATIO:g}x the UV map's (the UV map at as many tiles per unit)"
+    )
+    print(f"{'mesh':10s}{'lapped':>9s}{'UV map':>9s}{'ratio':>7s}  against the goal")
     everything = [o for o in scene.objects if o.type == "MESH"]
     for ob in meshes:
         twin = bpy.data.objects[ob["uv twin"]]
@@ -132,7 +140,7 @@ def main() -> int:
             for shown, times in ((ob, lapped), (twin, uv)) if i % 2 == 0 else ((twin, uv), (ob, lapped)):
                 times.append(_frame(bpy, everything, shown))
         a, b = statistics.median(lapped), statistics.median(uv)
-        print(f"{ob.name:10s}{a:9.3f}{b:9.3f}{a / b:7.2f}")
+        print(f"{ob.name:10s}{a:9.3f}{b:9.3f}{a / b:7.2f}  {_against(a / b, GOAL_RATIO)}")
     print(f"\nload average at end: {os.getloadavg()[0]:.1f}")
     return 0
 

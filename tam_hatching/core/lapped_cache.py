@@ -34,8 +34,8 @@ def code_fingerprint() -> str:
 
 
 def mesh_key(arrays: tuple[np.ndarray, ...], params: tuple[object, ...]) -> str:
-    """The cache key of a mesh's patches: its arrays (positions, face corners' vertices, face sizes: what
-    the patches are made from), the parameters (repr'd) and the code's fingerprint.
+    """The cache key of a mesh's patches: its arrays (positions, face corners' vertices, faces' first
+    corners: what the patches are made from), the parameters (repr'd) and the code's fingerprint.
     """
     h = hashlib.blake2b(digest_size=16)
     h.update(repr((params, code_fingerprint())).encode())

@@ -31,6 +31,12 @@ _KEEP_IN_MEMORY = 16  # meshes' patches kept in memory
 _MEMORY: OrderedDict[str, np.ndarray] = OrderedDict()
 
 
+def _blender_version() -> tuple[int, ...]:
+    import bpy
+
+    return tuple(bpy.app.version)
+
+
 def _folder() -> Path | None:
     try:
         return cache_dir() / "lapped"
@@ -39,28 +45,33 @@ def _folder() -> Path | None:
 
 
 def _ints(collection: Any, prop: str, n: int) -> np.ndarray:
-    out = np.empty(n, np.int64)
+    out = np.empty(n, np.int32)  # Blender's own int type: foreach_get copies it straight
     if n:
         collection.foreach_get(prop, out)
     return out
 
 
-def same_topology(evaluated: Any, base: Any) -> bool:
+def _faces(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Each face corner's vertex and each face's first corner: with the vertex count, the topology.  The
+    corners' vertices from their attribute (0.1 ms at 126k corners, against 12 ms through the loops).
+    """
+    attr = mesh.attributes.get(".corner_vert")
+    if attr is not None and attr.domain == "CORNER" and attr.data_type == "INT":
+        corner_vert = _ints(attr.data, "value", len(attr.data))
+    else:
+        corner_vert = _ints(mesh.loops, "vertex_index", len(mesh.loops))
+    return corner_vert, _ints(mesh.polygons, "loop_start", len(mesh.polygons))
+
+
+def same_topology(evaluated: Any, base: Any, base_faces: tuple[np.ndarray, np.ndarray] | None = None) -> bool:
     """Whether an evaluated mesh has its base mesh's vertices, faces and face corners, in the same order
     (what deforming modifiers, shape keys and armatures keep), so per-corner values carry over.
     """
     counts = [(len(m.vertices), len(m.loops), len(m.polygons)) for m in (evaluated, base)]
     if counts[0] != counts[1]:
         return False
-    _, n_loops, n_faces = counts[0]
-    return bool(
-        np.array_equal(
-            _ints(evaluated.loops, "vertex_index", n_loops), _ints(base.loops, "vertex_index", n_loops)
-        )
-        and np.array_equal(
-            _ints(evaluated.polygons, "loop_start", n_faces), _ints(base.polygons, "loop_start", n_faces)
-        )
-    )
+    theirs = base_faces if base_faces is not None else _faces(base)
+    return all(np.array_equal(a, b) for a, b in zip(_faces(evaluated), theirs, strict=True))
 
 
 def patches(
@@ -74,14 +85,15 @@ def patches(
     name = base_obj.name
     if base is None or not hasattr(base, "loops"):
         return None
-    if not same_topology(obj.data, base):
+    corner_vert, loop_start = faces = _faces(base)
+    if not same_topology(obj.data, base, faces):
         notes.append(
             f"'{name}' has no UV map and modifiers that change its topology: box projection (Unwrap for "
             "Hatching puts lapped patches on the base mesh, which such modifiers carry)"
         )
         return None
-    n_loops, n_faces = len(base.loops), len(base.polygons)
-    n_tri = int(np.maximum(_ints(base.polygons, "loop_total", n_faces) - 2, 0).sum())
+    n_loops = len(base.loops)
+    n_tri = n_loops - 2 * len(loop_start)  # a face of k corners makes k - 2 triangles
     if n_tri > MAX_TRIANGLES:
         notes.append(
             f"'{name}' has no UV map and {n_tri} triangles, more than the {MAX_TRIANGLES} lapped patches "
@@ -91,9 +103,18 @@ def patches(
         return None
     if n_tri == 0:
         return None
-    arrays = unwrap.base_arrays(base)
-    params = ("lapped on render", float(tiles_per_unit), float(angle), unwrap.LAPPED_BLEND, n_loops)
-    key = lapped_cache.mesh_key(arrays, params)
+    # Keyed by what the patches are made from, read the cheap way (every frame of an animation looks its
+    # mesh up): positions and faces; triangles follow from them (for one Blender version).
+    co = np.empty(len(base.vertices) * 3, np.float32)
+    base.vertices.foreach_get("co", co)
+    params = (
+        "lapped on render",
+        float(tiles_per_unit),
+        float(angle),
+        unwrap.LAPPED_BLEND,
+        _blender_version(),
+    )
+    key = lapped_cache.mesh_key((co, corner_vert, loop_start), params)
     values = _MEMORY.get(key)
     if values is not None:
         _MEMORY.move_to_end(key)
@@ -104,6 +125,7 @@ def patches(
     if values is None:
         t0 = time.perf_counter()
         try:
+            arrays = unwrap.base_arrays(base)
             values, n_patches, split = unwrap.lapped_values(arrays, n_loops, tiles_per_unit, angle)
         except ValueError as exc:
             notes.append(

@@ -33,8 +33,8 @@ from ..nodes.assets import get_tam_for_object
 from .mesh_batches import LAPPED_ATTRIBUTES
 
 UV_NAME = "TAM Hatching UV"
-# Lapped patches take about 0.1 ms a triangle (50k in 3 s on a 2-core machine, 1M about 100 s): above this
-# the operator refuses rather than freeze Blender for minutes.
+# Lapped patches take about 0.03 ms of CPU a triangle (63k in 1.4 s on a 2-core machine, 300k in 11 s, 1M
+# about 100 s): above this the operator refuses rather than freeze Blender for minutes.
 MAX_LAPPED_TRIANGLES = 300_000
 LAPPED_BLEND = 0.15
 

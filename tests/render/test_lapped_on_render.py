@@ -88,6 +88,8 @@ def test_a_mesh_without_uvs_gets_lapped_patches_on_its_first_render(
     run = run_bpy(TORUS, args=args, user_dirs=blender_user_dirs, env={"TAM_HATCHING_CACHE": str(cache)})
     r = run.result
     assert r["setting"] is True  # on by default
+    # Made on render only: the mesh's attributes and UV maps as they were, no patches written to it.
+    assert r["unchanged"]
     assert r["unwrap"] == ["FINISHED"]
     directions = np.array(r["directions"])
     inside = interior(np.isfinite(directions[0]))
@@ -105,8 +107,6 @@ def test_a_mesh_without_uvs_gets_lapped_patches_on_its_first_render(
     first = read_png(r["first"])
     assert np.array_equal(first, read_png(r["operator"]))
     assert np.array_equal(first, read_png(r["again"]))
-    # Made on render only: the mesh's attributes and UV maps as they were, no patches written to it.
-    assert r["unchanged"]
     assert len(r["cache files"]) == 1
     assert "lapped patches for 'Torus' on render" in run.stdout
     # Modifiers that change the topology: the box projection, said once.
