@@ -145,7 +145,6 @@ emit(r)
 )
 
 
-@pytest.mark.slow
 def test_a_second_process_reads_the_patches_from_the_cache(tmp_path, tmp_path_factory, blender_user_dirs):
     tam = tam_file(tmp_path_factory)
     env = {"TAM_HATCHING_CACHE": str(tmp_path / "cache")}
@@ -222,7 +221,6 @@ emit(result)
 )
 
 
-@pytest.mark.slow
 def test_patches_made_on_render_stick_to_a_deforming_mesh(tmp_path, tmp_path_factory, blender_user_dirs):
     import json
 
