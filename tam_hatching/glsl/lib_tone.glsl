@@ -191,18 +191,20 @@ float darkness_from_light(float light, float mod_factor)
 }
 
 /* Darkness of a surface point under either model (light from lights_at, shadows included). */
-vec3 emission_at(float slot)
+/* rgb: the light a slot's material gives off; w: the share of the lamps' light its surface shows (a metal
+ * or glass shows the world it reflects or lets through, not a lamp's diffuse light: scene_shading). */
+vec4 emission_at(float slot)
 {
-  return obj.slot_emission[clamp(int(slot + 0.5), 0, MAX_SLOTS - 1)].rgb;
+  return obj.slot_emission[clamp(int(slot + 0.5), 0, MAX_SLOTS - 1)];
 }
 
-float tone_at(vec3 N, vec3 light, vec3 albedo, float mod_factor, vec3 emission)
+float tone_at(vec3 N, vec3 light, vec3 albedo, float mod_factor, vec4 emission)
 {
   if (scene.info.w < 0.5) {
     return darkness_from_light(light.g, mod_factor);
   }
-  vec3 E = light + world_at(N) + vec3(obj.tone_params.w);
-  vec3 shown = display_of(albedo * mod_factor * E + emission);
+  vec3 E = light * emission.w + world_at(N) + vec3(obj.tone_params.w);
+  vec3 shown = display_of(albedo * mod_factor * E + emission.rgb);
   return tone_curve(1.0 - clamp(dot(shown, vec3(0.2126, 0.7152, 0.0722)), 0.0, 1.0));
 }
 
@@ -246,30 +248,6 @@ float modulation_at(vec2 muv, vec2 dx, vec2 dy)
   return mix(1.0, lum, obj.modulation.x);
 }
 
-/* One sampler per level (sampler3D for the volume, 2D arrays otherwise): the same lookup either way. */
-vec4 fetch_level(int l, vec3 q)
-{
-#if N_LEVELS > 0
-  if (l == 0) return textureLod(tam0, q, 0.0);
-#endif
-#if N_LEVELS > 1
-  if (l == 1) return textureLod(tam1, q, 0.0);
-#endif
-#if N_LEVELS > 2
-  if (l == 2) return textureLod(tam2, q, 0.0);
-#endif
-#if N_LEVELS > 3
-  if (l == 3) return textureLod(tam3, q, 0.0);
-#endif
-#if N_LEVELS > 4
-  if (l == 4) return textureLod(tam4, q, 0.0);
-#endif
-#if N_LEVELS > 5
-  if (l == 5) return textureLod(tam5, q, 0.0);
-#endif
-  return vec4(1.0);
-}
-
 /* Tiles carry a one-texel wrapped border, so clamp-to-edge filtering still wraps. */
 float level_size(int l)
 {
@@ -282,8 +260,23 @@ float level_lod(int l)
   return l < 4 ? obj.level_lod_a[l] : obj.level_lod_b[l - 4];
 }
 
+/* Level l's tile at t in [0, 1) (edge taps may stray a little beyond): coordinates in the atlas of all
+ * levels (gpu_textures.atlas_origins: the finest at the left, the others stacked in a column to its right),
+ * kept within the level's own texels as clamp-to-edge kept a texture of its own. */
 vec2 tile_coord(int l, vec2 t)
 {
   float s = level_size(l);
-  return (t * s + 1.0) / (s + 2.0);
+  vec2 p = clamp(t * s + 1.0, vec2(0.5), vec2(s + 1.5));
+  if (l > 0) {
+    p.x += level_size(0) + 2.0;
+    for (int j = 1; j < l; j++) {
+      p.y += level_size(j) + 2.0;
+    }
+  }
+  return p / vec2(textureSize(tam_atlas, 0).xy);
+}
+
+vec4 fetch_tam(vec2 p, float z)
+{
+  return textureLod(tam_atlas, vec3(p, z), 0.0);
 }

@@ -11,8 +11,9 @@ colour, with a note.
 
 World: a Background (or Emission) whose Color is a constant (uniform light, colour x strength) or an
 Environment Texture (its irradiance: spherical harmonics, bands 0-1, of a downsampled copy, cached per
-image, turned by a Mapping node's rotation);
-otherwise the world's viewport colour, with a note.  No world: black, as EEVEE.
+image, turned by a Mapping node's rotation); any other node tree (a Sky Texture, gradients, mixes) as
+Blender's renderer evaluated it before the frame (world_probe.py: its spherical harmonics and the sun EEVEE
+extracts from it); not evaluated yet: the world's viewport colour, with a note.  No world: black, as EEVEE.
 
 Reads bpy objects passed in (the maths is in core.irradiance; version differences in compat).
 """
@@ -26,6 +27,7 @@ import numpy as np
 
 from .. import compat
 from ..core import irradiance
+from . import scene_tone, world_probe
 
 DEFAULT_ALBEDO = (0.8, 0.8, 0.8)
 
@@ -73,7 +75,11 @@ class Albedo:
     add: tuple[float, float, float] = (0.0, 0.0, 0.0)
     texture: Texture = NO_TEXTURE
     emission: tuple[float, float, float] = (0.0, 0.0, 0.0)  # light the surface gives off (scene-linear)
+    # The share of the lamps' light the surface shows: a Principled BSDF's metal and glass show the world
+    # they reflect or let through (their diffuse part gets the lamps' light; principled_lamp_share).
+    lamp_share: float = 1.0
     note: str = ""
+    missing: str = ""  # the name of a base-colour image without pixels (the display colour stands in)
 
     def tinted(self, k: np.ndarray, add: np.ndarray) -> Albedo:
         """The same texture, ``self * k + add``."""
@@ -315,8 +321,10 @@ def material_albedo(mat: Any) -> Albedo:
             f"material '{mat.name}': image '{image.name}' has no pixels (missing file?), "
             "its viewport display colour is used"
         )
+        fallback.missing = image.name
         return fallback
     if node.type == "BSDF_PRINCIPLED":
+        result.lamp_share = principled_lamp_share(node)
         emission = _emission(node, ("Emission Color", "Emission"), "Emission Strength")
         if emission is None:
             result.note = f"material '{mat.name}': emission not read (a texture?), left out"
@@ -327,6 +335,32 @@ def material_albedo(mat: Any) -> Albedo:
         result = result.tinted(np.full(3, weight), np.zeros(3))
         result.emission = emission
     return result
+
+
+def _constant(node: Any, *names: str, default: float = 0.0) -> float:
+    """A float input's value in [0, 1] where it is not linked (``default`` where it is, or missing)."""
+    sock = _input(node, *names)
+    if sock is None or sock.is_linked:
+        return default
+    value = float(sock.default_value)
+    return float(np.clip(value, 0.0, 1.0)) if np.isfinite(value) else default
+
+
+def principled_lamp_share(node: Any) -> float:
+    """The share of the lamps' light a Principled BSDF's surface shows, as a diffuse surface would:
+    (1 - metallic) x (1 - transmission) for its diffuse part, plus metallic x roughness^2.  EEVEE shows
+    glass as the world it lets through and a metal as the world it reflects (with a uniform world, base
+    colour x the world's light, as a diffuse surface lit by the world alone), plus the lamps' glossy lobe,
+    which spreads over more of a rougher metal.  Measured on a sphere under a sun and a grey world (AgX),
+    mean display luminance against EEVEE's: metal at roughness 0.5 0.591 against 0.589 (0.687 with the
+    lamps' full share), at 0.9 0.668 against 0.641, half metal 0.647 against 0.652, glass 0.520 against
+    0.521.  Coat, sheen, specular and subsurface moved EEVEE's tone there by 0.006 or less: not read.
+    Linked factors count as 0 (roughness as 0.5).
+    """
+    metallic = _constant(node, "Metallic")
+    transmission = _constant(node, "Transmission Weight", "Transmission")
+    rough = _constant(node, "Roughness", default=0.5)
+    return (1.0 - metallic) * (1.0 - transmission) + metallic * rough**2
 
 
 def _emission(node: Any, color_names: tuple[str, ...], strength_name: str) -> Vec3 | None:
@@ -349,6 +383,8 @@ def _emission(node: Any, color_names: tuple[str, ...], strength_name: str) -> Ve
 class WorldLight:
     coeffs: np.ndarray = field(default_factory=lambda: np.zeros((9, 3)))  # diffuse SH (core.irradiance)
     note: str = ""
+    sun: Any = None  # scene_tone.SceneLight: the sun EEVEE takes out of a bright world (world_probe.py)
+    probed: bool = False  # the node tree needs Blender's evaluation (world_probe.py), done or not
 
     @property
     def is_black(self) -> bool:
@@ -407,8 +443,10 @@ def _mapping_rotation(node: Any, out: Any) -> np.ndarray | None:
     return (r.T if node.vector_type == "TEXTURE" else r) @ inner
 
 
-def world_light(world: Any) -> WorldLight:
-    """The world's diffuse light (see the module docs)."""
+def world_light(world: Any, evaluate: bool = False) -> WorldLight:
+    """The world's diffuse light (see the module docs).  ``evaluate``: render a world that needs it now,
+    if it is not cached (world_probe.ensure: the main thread, outside a render).
+    """
     if world is None:
         return WorldLight()
     fallback = WorldLight(irradiance.uniform_coefficients(_rgb(world.color)))
@@ -423,8 +461,7 @@ def world_light(world: Any) -> WorldLight:
     node = src[0]
     color, strength = _input(node, "Color"), _input(node, "Strength")
     if node.type not in ("BACKGROUND", "EMISSION") or color is None or strength is None or strength.is_linked:
-        fallback.note = f"world '{world.name}': node tree not read, its viewport colour lights the scene"
-        return fallback
+        return _evaluated(world, fallback, evaluate)
     k = max(float(strength.default_value), 0.0) if np.isfinite(strength.default_value) else 0.0
     csrc = _link_from(color)
     if csrc is None:
@@ -449,5 +486,75 @@ def world_light(world: Any) -> WorldLight:
         except (RuntimeError, ValueError, AttributeError) as e:
             fallback.note = f"world '{world.name}': environment image not read ({e})"
             return fallback
-    fallback.note = f"world '{world.name}': colour not read, its viewport colour lights the scene"
-    return fallback
+    return _evaluated(world, fallback, evaluate)
+
+
+def _evaluated(world: Any, fallback: WorldLight, evaluate: bool) -> WorldLight:
+    """A world the node reading above does not cover, as Blender's renderer evaluated it (world_probe.py,
+    before the frame); the fallback, with a note, when it has not been.
+    """
+    if evaluate:
+        world_probe.ensure(world)
+    ev, why = world_probe.cached(world)
+    if ev is None:
+        fallback.note = f"world '{world.name}': {why}, its viewport colour lights the scene"
+        fallback.probed = True
+        return fallback
+    sun = None
+    peak = float(np.max(ev.sun))
+    if peak > 0.0:
+        toward = np.asarray(ev.sun_direction, dtype=np.float64)
+        sun = scene_tone.SceneLight(
+            "SUN",
+            (0.0, 0.0, 0.0),
+            _vec3(-toward),
+            scene_tone.scene_strength("SUN", peak),
+            use_shadow=ev.sun_shadow,
+            name=f"{world.name} (sun)",
+            color=_vec3(np.asarray(ev.sun) / peak),
+        )
+    return WorldLight(np.array(ev.coeffs, dtype=np.float64), sun=sun, probed=True)
+
+
+# --- missing images, for the render panel -----------------------------------------------------------
+
+
+def _world_images(world: Any) -> list[Any]:
+    tree = getattr(world, "node_tree", None) if world is not None else None
+    if tree is None or not compat.uses_node_tree(world):
+        return []
+    return [n.image for n in tree.nodes if n.type in ("TEX_ENVIRONMENT", "TEX_IMAGE") and n.image is not None]
+
+
+def missing_images(scene: Any, objects: Any) -> list[str]:
+    """What the tone reads from a missing image (a file that is gone loads without pixels), one line
+    each: a material's base-colour image, an object's modulation image, the world's.  ``objects``: the
+    view layer's objects (those drawn).  The render panel shows these; the log has them too.
+    """
+    notes: list[str] = []
+    seen: set[str] = set()
+    for ob in objects:
+        if ob.type not in ("MESH", "CURVE", "SURFACE", "META", "FONT"):
+            continue
+        mod = getattr(getattr(ob, "tam_hatching", None), "modulation_image", None)
+        if mod is not None and not image_usable(mod) and f"mod {ob.name}" not in seen:
+            seen.add(f"mod {ob.name}")
+            notes.append(f"Object '{ob.name}': modulation image '{mod.name}' is missing, not applied")
+        for slot in getattr(ob, "material_slots", ()):
+            mat = slot.material
+            if mat is None or mat.name in seen:
+                continue
+            seen.add(mat.name)
+            missing = material_albedo(mat).missing
+            if missing:
+                notes.append(
+                    f"Material '{mat.name}': image '{missing}' is missing, its display colour is drawn"
+                )
+    world = scene.world
+    for img in _world_images(world):
+        if not image_usable(img):
+            notes.append(
+                f"World '{world.name}': image '{img.name}' is missing, it lights as magenta (as EEVEE)"
+            )
+            break
+    return notes

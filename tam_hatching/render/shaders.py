@@ -23,7 +23,7 @@ from ..core import display_curve, pack
 GLSL_DIR = Path(__file__).parents[1] / "glsl"
 SCHEMES = ("VOLUME", "THRESHOLD", "BLEND6")
 MAX_LEVELS = 6
-MAX_LIGHTS = 8
+MAX_LIGHTS = 16  # the loop stops at the frame's count; beyond: pipeline.prepare_lights folds them
 MAX_SHADOWS = 4  # lights with a shadow map, the strongest (see pipeline.prepare_lights)
 MAX_SHADOW_VIEWS = 6 * MAX_SHADOWS  # a point light's cube map is six views
 MAX_SLOTS = 8  # material slots with their own albedo; later slots use slot 0's
@@ -173,6 +173,7 @@ def pack_object_data(
     slot_albedo: Any = None,
     slot_add: Any = None,
     slot_emission: Any = None,
+    slot_lamp_share: Any = None,
     albedo: str = "",
     albedo_coords: tuple[bool, Any, Any] | None = None,
     checker_scale: float = 0.0,
@@ -186,6 +187,8 @@ def pack_object_data(
     ``slot_albedo``: (k, 4) per material slot (rgb base colour, w: 1 = times the albedo image),
     ``slot_add``: (k, 3) added after the image; default: Blender's grey 0.8 in every slot.
     ``slot_emission``: (k, 3) light given off (scene-linear); default none.
+    ``slot_lamp_share``: (k,) the share of the lamps' light each slot's surface shows (scene_shading's
+    Albedo.lamp_share); default 1.
     ``albedo``: "image" (bound to the modulation sampler), "checker" (Blender's Checker Texture of scale
     ``checker_scale``) or "" (none), looked up at ``(source - lo) * inv`` with ``albedo_coords`` = (source
     is the object position, else (UV, 0); lo; inv), see ``pipeline.albedo_coords``.
@@ -219,7 +222,9 @@ def pack_object_data(
     data[80:83] = inv
     data[84 : 84 + 4 * MAX_SLOTS] = _per_slot(slot_albedo, columns=4, rgb=0.8).ravel()
     data[84 + 4 * MAX_SLOTS : 84 + 8 * MAX_SLOTS] = _per_slot(slot_add).ravel()
-    data[84 + 8 * MAX_SLOTS : 84 + 12 * MAX_SLOTS] = _per_slot(slot_emission).ravel()
+    emission = _per_slot(slot_emission)
+    emission[:, 3] = _per_slot(slot_lamp_share, columns=1, rgb=1.0)[:, 0]
+    data[84 + 8 * MAX_SLOTS : 84 + 12 * MAX_SLOTS] = emission.ravel()
     end = 84 + 12 * MAX_SLOTS
     data[end : end + 4] = tile_vary
     data[end + 4] = 1.0 if octaves else 0.0
@@ -281,15 +286,14 @@ def _hatch_info(
 
     info.uniform_buf(1, "ObjectData", "obj")
 
-    kind = "FLOAT_3D" if scheme == "VOLUME" else "FLOAT_2D_ARRAY"
-    for i in range(n_levels):
-        info.sampler(i, kind, f"tam{i}")
-    info.sampler(n_levels, "FLOAT_2D", "shadow_map")
-    info.sampler(n_levels + 1, "FLOAT_2D", "modulation_image")
-    info.sampler(n_levels + 2, "FLOAT_2D", "display_curve")
+    # Every level in one atlas (gpu_textures.atlas_origins): one sampler, not one per level.
+    info.sampler(0, "FLOAT_3D" if scheme == "VOLUME" else "FLOAT_2D_ARRAY", "tam_atlas")
+    info.sampler(1, "FLOAT_2D", "shadow_map")
+    info.sampler(2, "FLOAT_2D", "modulation_image")
+    info.sampler(3, "FLOAT_2D", "display_curve")
     if alpha_image:
         info.define("ALPHA_IMAGE", "1")
-        info.sampler(n_levels + 3, "FLOAT_2D", "alpha_image")
+        info.sampler(4, "FLOAT_2D", "alpha_image")
     if modulation:
         info.define("MODULATION", "1")
     if opaque:
@@ -299,7 +303,7 @@ def _hatch_info(
         info.define("EDGE_INK", f"{pack.EDGE_INK:.3f}")
         info.define("EDGE_SAMPLES", str(pack.EDGE_SAMPLES))
     if scheme == "VOLUME":
-        info.sampler(n_levels + 4, "FLOAT_2D", "tone_lut")
+        info.sampler(5, "FLOAT_2D", "tone_lut")
     _surface_constants(info)
     info.push_constant("FLOAT", "holdout")
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
+from helpers.form import PRINCIPAL_DIRECTIONS, angle_error, grid, hatched, interior
 from helpers.render_scene import SCENE_PRELUDE, darkness, read_png, tam_file
-from helpers.stroke_field import PRINCIPAL_DIRECTIONS, angle_error, grid, hatched, interior
 
 pytestmark = pytest.mark.blender
 
