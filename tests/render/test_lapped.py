@@ -97,6 +97,7 @@ torus.tam_hatching.stroke_scale = uv_scale(torus, 4.0)
 res_out["torus smart"] = render_png(f"{out}/torus_smart.png")
 torus.data.uv_layers.remove(torus.data.uv_layers[0])
 torus.tam_hatching.stroke_scale = 4.0
+scene.tam_hatching.lapped_on_render = False  # the box projection, not patches made on render
 res_out["torus box"] = render_png(f"{out}/torus_box.png")
 torus.hide_render = True
 
@@ -238,6 +239,7 @@ plane.data.uv_layers.remove(plane.data.uv_layers[0])
 plane.tam_hatching.tam = tam
 plane.tam_hatching.scheme = scheme
 plane.tam_hatching.stroke_scale = 6.0
+scene.tam_hatching.lapped_on_render = False  # the box projection first, not patches made on render
 result = {}
 for target in (0.3, 0.6):
     sun.rotation_euler = (math.acos(1.0 - target), 0.0, 0.0)
@@ -483,6 +485,7 @@ def set_location(x):
 
 
 result = {}
+scene.tam_hatching.lapped_on_render = False  # BOX: the box projection, not patches made on render
 motions = {"bone": set_bone, "shape key": set_key, "lattice": set_lattice, "located": set_location}
 for method in ("BOX", "LAPPED"):
     if method == "LAPPED":
