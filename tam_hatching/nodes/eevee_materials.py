@@ -304,6 +304,26 @@ def remove(mat: Any) -> bool:
     return True
 
 
+def samples_note(scene: Any) -> str | None:
+    """Why the hatching would render lighter than its tone, or None: EEVEE averages a pixel's render
+    samples in scene-linear light, and under a view transform that shows white only far above 1 (AgX:
+    16.6, Filmic) white paper is that bright, so a pixel partly paper averages to nearly white and strokes
+    thinner than a pixel fade.  Measured on a 12 m plane under a sphere, sun 4, AgX, 480 x 270: at 8
+    samples the group's plane 0.877 and sphere 0.687 against EEVEE's 0.725 and 0.563; at 1 sample 0.722 and
+    0.559 (docs/eevee.md).
+    """
+    samples = int(getattr(scene.eevee, "taa_render_samples", 1))
+    white = view_curve.measure(scene).y_max
+    if samples <= 1 or white <= 1.5:
+        return None
+    return (
+        f"EEVEE averages its {samples} render samples in scene-linear light, where this view transform "
+        f"shows white paper at {white:.1f}: strokes thinner than a pixel fade and the hatching renders "
+        "lighter; set Render > Sampling > Render to 1 sample for hatched frames (or use the Standard view "
+        "transform, or the TAM Hatching engine)"
+    )
+
+
 def hatch_objects(objects: list[Any], scene: Any) -> Outcome:
     """Hatch every material of the mesh objects (each object gets its TAM's group)."""
     res = Outcome()

@@ -48,6 +48,9 @@ class TAM_OT_hatch_materials(bpy.types.Operator):
             why = f" ({res.skipped[0]})" if res.skipped else ""
             _report(self, "ERROR", "no material could be hatched" + why)
             return {"CANCELLED"}
+        note = eevee_materials.samples_note(context.scene)
+        if note:
+            _report(self, "WARNING", note)
         _report(self, "INFO", _summary("hatched", res))
         return {"FINISHED"}
 
