@@ -19,6 +19,7 @@ from collections import OrderedDict
 from pathlib import Path
 from typing import Any
 
+import bpy
 import numpy as np
 
 from ..core import lapped_cache
@@ -29,12 +30,6 @@ from .mesh_batches import LAPPED_ATTRIBUTES, MeshArrays
 MAX_TRIANGLES = 100_000  # about 3 s on a 2-core machine, once (then cached)
 _KEEP_IN_MEMORY = 16  # meshes' patches kept in memory
 _MEMORY: OrderedDict[str, np.ndarray] = OrderedDict()
-
-
-def _blender_version() -> tuple[int, ...]:
-    import bpy
-
-    return tuple(bpy.app.version)
 
 
 def _folder() -> Path | None:
@@ -112,7 +107,7 @@ def patches(
         float(tiles_per_unit),
         float(angle),
         unwrap.LAPPED_BLEND,
-        _blender_version(),
+        bpy.app.version_string,
     )
     key = lapped_cache.mesh_key((co, corner_vert, loop_start), params)
     values = _MEMORY.get(key)
