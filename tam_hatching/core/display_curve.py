@@ -23,6 +23,16 @@ SAMPLES = 2048
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 
 
+# The colour lookup of the display luma (render/color_management.luma_correction): LUT_N log-spaced
+# samples per channel from 2^LUT_LOG2[0] to 2^LUT_LOG2[1].
+LUT_N = 17
+LUT_LOG2 = (-10.0, 6.0)
+
+
+def lut_points() -> np.ndarray:
+    return np.exp2(np.linspace(LUT_LOG2[0], LUT_LOG2[1], LUT_N))
+
+
 def sample_points(n: int = SAMPLES) -> np.ndarray:
     """Scene-linear inputs of a measurement: 0 followed by n - 1 log-spaced values."""
     if n < 3:

@@ -141,6 +141,19 @@ vec3 display_of(vec3 c)
   return vec3(display_of(c.r), display_of(c.g), display_of(c.b));
 }
 
+/* Display luma of scene-linear colour c: the grey curve per channel, plus the colour lookup's correction
+ * where the view transform mixes channels (AgX: color_management.luma_correction; scene.display.y). */
+float display_luma(vec3 c)
+{
+  float y = dot(display_of(c), vec3(0.2126, 0.7152, 0.0722));
+  if (scene.display.y > 0.5) {
+    vec3 lc = log2(max(c, vec3(exp2(LUT_LOG2_MIN))));
+    vec3 t = clamp((lc - LUT_LOG2_MIN) / (LUT_LOG2_MAX - LUT_LOG2_MIN), 0.0, 1.0);
+    y += textureLod(luma_lut, (t * float(LUT_N - 1) + 0.5) / float(LUT_N), 0.0).r;
+  }
+  return y;
+}
+
 /* Display value -> the scene-linear value the view transform shows as it (lib_display.glsl). */
 float scene_linear_of(float y)
 {
@@ -204,8 +217,8 @@ float tone_at(vec3 N, vec3 light, vec3 albedo, float mod_factor, vec4 emission)
     return darkness_from_light(light.g, mod_factor);
   }
   vec3 E = light * emission.w + world_at(N) + vec3(obj.tone_params.w);
-  vec3 shown = display_of(albedo * mod_factor * E + emission.rgb);
-  return tone_curve(1.0 - clamp(dot(shown, vec3(0.2126, 0.7152, 0.0722)), 0.0, 1.0));
+  vec3 c = albedo * mod_factor * E + emission.rgb;
+  return tone_curve(1.0 - clamp(display_luma(c), 0.0, 1.0));
 }
 
 /* Luminance of mip level k of the modulation image.  The texture holds the whole pyramid (made by

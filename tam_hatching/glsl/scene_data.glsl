@@ -9,7 +9,8 @@ struct SceneData {
   vec4 shadow_params;         /* x: shadows on, yz: one texel of the shadow atlas (uv), w: shadow strength */
   vec4 info;                  /* x: light count, y: shadowed light count, z: output scene-linear,
                                * w: tone model (0 simple N.L, 1 scene lighting) */
-  vec4 display;               /* x: display value of scene-linear 0 (the view transform's black) */
+  vec4 display;               /* x: display value of scene-linear 0 (the view transform's black),
+                               * y: the colour lookup of the display luma is bound (luma_lut) */
   vec4 world_sh[9];           /* rgb: world light as diffuse SH coefficients (scene model) */
   vec4 light_pos[MAX_LIGHTS]; /* xyz position; w: type 0 sun, 1 point, 2 spot, 3 area */
   vec4 light_dir[MAX_LIGHTS]; /* xyz: direction the light shines along; w: strength (see scene_tone.py) */

@@ -65,7 +65,14 @@ def view_key(scene: Any) -> tuple:
 def _measure(scene: Any) -> DisplayCurve:
     """Save a float ramp through the scene's colour management and read the display values back."""
     x = display_curve.sample_points()
-    n = len(x)
+    return DisplayCurve(x, _display_luma(scene, np.repeat(x[:, None], 3, axis=1)))
+
+
+def _display_luma(scene: Any, rgb: np.ndarray) -> np.ndarray:
+    """The display luma (Rec. 709 weights of the display values) the scene's colour management shows for
+    each (n, 3) scene-linear colour: saved as a one-channel 16-bit PNG, whose grey Blender computes so.
+    """
+    n = len(rgb)
     img = bpy.data.images.new(".tam_colour_probe", n, 1, float_buffer=True, alpha=False)
     render = scene.render
     ims = render.image_settings
@@ -76,15 +83,15 @@ def _measure(scene: Any) -> DisplayCurve:
     fd, path = tempfile.mkstemp(prefix="tam-colour-", suffix=".png")
     os.close(fd)
     try:
-        px = np.repeat(x.astype(np.float32)[:, None], 4, axis=1)
-        px[:, 3] = 1.0
+        px = np.ones((n, 4), np.float32)
+        px[:, :3] = rgb
         img.pixels.foreach_set(px.ravel())
         if saved.get("media_type", "IMAGE") != "IMAGE":
             ims.media_type = "IMAGE"
         if "color_management" in saved:
             ims.color_management = "FOLLOW_SCENE"
         ims.file_format = "PNG"
-        ims.color_mode = "BW"  # neutral input: one channel, which Pillow reads at 16 bits
+        ims.color_mode = "BW"  # one channel (the display luma), which Pillow reads at 16 bits
         ims.color_depth = "16"
         ims.compression = 0
         render.dither_intensity = 0.0
@@ -104,7 +111,45 @@ def _measure(scene: Any) -> DisplayCurve:
             os.remove(path)
         except OSError:
             pass
-    return DisplayCurve(x, y)
+    return y
+
+
+# The colour lookup: display luma of saturated colours less what the grey curve gives channel by channel
+# (AgX mixes the channels: a bright saturated red shows far lighter than its channels' curve says).
+_LUTS: dict[tuple, np.ndarray | None] = {}
+
+
+def luma_correction(scene: Any) -> np.ndarray | None:
+    """(N, N, N) float32, indexed [b, g, r] at display_curve.lut_points(): the scene's display luma of
+    each colour less the luma of the grey curve applied per channel; None where that is under 0.002
+    everywhere (Standard, Filmic and other per-channel transforms) or cannot be measured.  Cached per view
+    setting.
+    """
+    key = view_key(scene)
+    if key in _LUTS:
+        return _LUTS[key]
+    curve = curve_for(scene)
+    p = display_curve.lut_points()
+    n = display_curve.LUT_N
+    b, g, r = np.meshgrid(p, p, p, indexing="ij")
+    rgb = np.stack([r.ravel(), g.ravel(), b.ravel()], axis=1)
+    try:
+        measured = _display_luma(scene, rgb)
+    except Exception:  # as curve_for: no writable temp dir, data not writable in this context
+        _LUTS[key] = None
+        return None
+    shown = curve.forward(rgb)
+    # Blender's grey of a saved image is the luma before the display clips a channel: where one clips
+    # (Standard past 1) the measure says nothing of what is shown, and the curve per channel stands.
+    corr = np.where(shown.max(axis=1) < 0.995, measured - shown @ np.array([0.2126, 0.7152, 0.0722]), 0.0)
+    corr = corr.reshape(n, n, n).astype(np.float32)
+    _LUTS[key] = corr if float(np.abs(corr).max()) >= 0.002 else None
+    return _LUTS[key]
+
+
+def cached_luma_correction(scene: Any) -> np.ndarray | None:
+    """``luma_correction`` if it was measured already (a viewport draw may not write data)."""
+    return _LUTS.get(view_key(scene))
 
 
 def curve_for(scene: Any) -> DisplayCurve:

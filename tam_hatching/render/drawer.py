@@ -147,9 +147,12 @@ class Drawer:
                 sh.uniform_float("holdout", 1.0 if sf.holdout else 0.0)
             batch.draw_range(sh, elem_start=first, elem_count=count)
 
-    def draw_items(self, items: list[DrawItem], ubo: Any, shadow_tex: Any, curve: Any = None) -> None:
+    def draw_items(
+        self, items: list[DrawItem], ubo: Any, shadow_tex: Any, curve: Any = None, luma_lut: Any = None
+    ) -> None:
         """Draw into the bound framebuffer (depth test on).  ``curve``: the scene's display curve
-        (core.display_curve.DisplayCurve; None: the 'Standard' view).
+        (core.display_curve.DisplayCurve; None: the 'Standard' view); ``luma_lut``: the colour lookup of
+        its display luma (color_management.luma_correction; None: none, as the scene buffer says).
 
         A depth prepass of the surfaces that cut nothing comes first: the hatch pass then shades only the
         fragments that end up in front, where it shaded every surface drawn before the one in front of it
@@ -161,6 +164,7 @@ class Drawer:
 
         white = gpu_textures.white_texture()
         curve_tex = gpu_textures.display_curve_texture(curve or cached_standard_curve())
+        lut_tex = gpu_textures.luma_lut_texture(luma_lut)
         draws = [(it, *self._object_data(it, white)) for it in items if it.drawn]
         self.object_ubos, self.object_ubos_used = self.object_ubos_used, {}
         gpu.state.depth_test_set("LESS_EQUAL")
@@ -198,6 +202,7 @@ class Drawer:
                 tex.bind(sh)
                 sh.uniform_sampler("shadow_map", shadow_tex if shadow_tex is not None else white)
                 sh.uniform_sampler("display_curve", curve_tex)
+                sh.uniform_sampler("luma_lut", lut_tex)
                 sh.uniform_sampler("modulation_image", mod)
                 bound = (sh, tex, mod)
             sh.uniform_block("obj", obj_ubo)

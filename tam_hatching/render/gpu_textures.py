@@ -330,6 +330,27 @@ def clear_cache() -> None:
     _MODULATION.clear()
 
 
+_LUMA_LUTS: dict[int, tuple[Any, Any]] = {}
+
+
+def luma_lut_texture(lut: Any) -> Any:
+    """The (N, N, N) colour correction of the display luma as an R32F 3D texture (a 1 x 1 x 1 zero
+    without one); cached per array.
+    """
+    if lut is None:
+        lut = _ZERO_LUT
+    hit = _LUMA_LUTS.get(id(lut))
+    if hit is not None and hit[0] is lut:
+        return hit[1]
+    tex = _texture(np.ascontiguousarray(lut, np.float32), "R32F", "3D")
+    if len(_LUMA_LUTS) > 8:
+        _LUMA_LUTS.clear()
+    _LUMA_LUTS[id(lut)] = (lut, tex)
+    return tex
+
+
+_ZERO_LUT = np.zeros((1, 1, 1), np.float32)
+
 _CURVES: dict[int, tuple[Any, Any]] = {}
 
 

@@ -183,6 +183,7 @@ class FrameLights:
     mode: str = "SIMPLE"  # tone model: SCENE or SIMPLE
     world: Any = None  # scene_shading.WorldLight (scene model)
     curve: Any = None  # the scene's display curve (core.display_curve.DisplayCurve)
+    luma_lut: Any = None  # (N, N, N) colour correction of the display luma (color_management), or None
     notes: list[str] = field(default_factory=list)  # what was approximated, for the log
 
     @property

@@ -177,15 +177,20 @@ def prepare_lights(
             f"{len(rest)} lights beyond the {shaders.MAX_LIGHTS} strongest are added to the nearest kept "
             "light of their type" + (f"; {len(left)} without one light as ambient light" if left else "")
         )
+    # The colour lookup is measured here for F12; a viewport draw (its curve given) may not write data
+    # and takes it once an F12 or a measurement made it.
     if curve is None:
         curve = color_management.curve_for(depsgraph.scene)
+        lut = color_management.luma_correction(depsgraph.scene) if mode == "SCENE" else None
+    else:
+        lut = color_management.cached_luma_correction(depsgraph.scene) if mode == "SCENE" else None
     note = color_management.note_for(depsgraph.scene)
     if note:
         notes.append(note)
     for it in items:
         if it.shading is not None and it.shading.notes:
             notes.extend(n for n in it.shading.notes if n not in notes)
-    out = FrameLights(lights, mode=mode, world=world, curve=curve, notes=notes)
+    out = FrameLights(lights, mode=mode, world=world, curve=curve, luma_lut=lut, notes=notes)
     casters = [it for it in items if any(sf.shadow for sf in it.slot_surfaces)]
     if s.use_shadows and bounds is not None and casters:
         center = tuple((bounds[0] + bounds[1]) / 2)
@@ -228,6 +233,7 @@ def make_scene_ubo(settings: Any, view: View, frame: FrameLights, linear_output:
         tone_model=scene_tone.TONE_MODES.get(frame.mode, 1.0),
         world_sh=frame.world.coeffs if frame.world is not None else None,
         display_black=float(curve.forward(0.0)),
+        luma_lut=frame.luma_lut is not None,
     )
     return gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
 
@@ -292,7 +298,7 @@ def render_frame(
         with off.bind():
             fb = gpu.state.active_framebuffer_get()
             fb.clear(color=clear, depth=1.0)
-            drawer.draw_items(items, ubo, frame.shadow_texture, frame.curve)
+            drawer.draw_items(items, ubo, frame.shadow_texture, frame.curve, frame.luma_lut)
             drawer.draw_lines(items, view, s, w, h)
             buf = fb.read_color(0, 0, w, h, 4, 0, "FLOAT")
     finally:

@@ -153,7 +153,7 @@ def draw_view(
     with state.shown.bind():
         fb = gpu.state.active_framebuffer_get()
         fb.clear(color=(*(float(c) for c in s.paper_color), 1.0), depth=1.0)
-        state.drawer.draw_items(state.items, ubo, frame.shadow_texture, frame.curve)
+        state.drawer.draw_items(state.items, ubo, frame.shadow_texture, frame.curve, frame.luma_lut)
         state.drawer.draw_lines(state.items, view, s, width, height)
     curve = frame.shown_curve
     shader = shaders.get_linear_pass_shader()

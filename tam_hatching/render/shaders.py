@@ -95,13 +95,15 @@ def pack_scene_data(
     tone_model: float = 0.0,
     world_sh: Any = None,
     display_black: float = 0.0,
+    luma_lut: bool = False,
 ) -> np.ndarray:
     """Float32 array of the SceneData uniform buffer.
 
     ``lights``: (n, 24) float rows as made by ``scene_tone.pack_lights``; only the first MAX_LIGHTS are
     used.  ``shadows``: shadow rows for those same lights.  ``tone_model``: 0 simple N.L, 1 scene
     lighting; ``world_sh``: (9, 3) diffuse SH coefficients of the world (scene model); ``display_black``:
-    the view transform's display value of scene-linear 0.
+    the view transform's display value of scene-linear 0; ``luma_lut``: the colour lookup of the display
+    luma is bound (sampler ``luma_lut``, color_management.luma_correction).
     """
     data = np.zeros(SCENE_DATA_FLOATS, dtype=np.float32)
     data[_OFF_VIEW_PROJ : _OFF_VIEW_PROJ + 16] = _mat_cols(view_proj)
@@ -124,6 +126,7 @@ def pack_scene_data(
     shadowed = int(np.count_nonzero(rows[:, 0] >= 0.0))
     data[_OFF_INFO : _OFF_INFO + 4] = (n, shadowed, 1.0 if linear_output else 0.0, tone_model)
     data[_OFF_DISPLAY] = display_black
+    data[_OFF_DISPLAY + 1] = 1.0 if luma_lut else 0.0
     if world_sh is not None:
         sh = np.zeros((9, 4), np.float32)
         sh[:, :3] = np.asarray(world_sh, dtype=np.float32).reshape(9, 3)
@@ -291,6 +294,7 @@ def _hatch_info(
     info.sampler(1, "FLOAT_2D", "shadow_map")
     info.sampler(2, "FLOAT_2D", "modulation_image")
     info.sampler(3, "FLOAT_2D", "display_curve")
+    info.sampler(6, "FLOAT_3D", "luma_lut")
     if alpha_image:
         info.define("ALPHA_IMAGE", "1")
         info.sampler(4, "FLOAT_2D", "alpha_image")
@@ -325,6 +329,9 @@ def _curve_defines(info: Any) -> None:
     info.define("CURVE_SIZE", str(CURVE_SIZE))
     info.define("CURVE_LOG2_MIN", f"({display_curve.LOG2_MIN:.1f})")
     info.define("CURVE_LOG2_MAX", f"({display_curve.LOG2_MAX:.1f})")
+    info.define("LUT_N", str(display_curve.LUT_N))
+    info.define("LUT_LOG2_MIN", f"({display_curve.LUT_LOG2[0]:.1f})")
+    info.define("LUT_LOG2_MAX", f"({display_curve.LUT_LOG2[1]:.1f})")
 
 
 def _surface_constants(info: Any) -> None:

@@ -238,7 +238,7 @@ def draw_preview(
     gpu.state.blend_set("NONE")
     state.cache.drawer.size_for(s, stroke_height or height)  # viewport.image_height
     try:
-        state.cache.drawer.draw_items(items, ubo, frame.shadow_texture, frame.curve)
+        state.cache.drawer.draw_items(items, ubo, frame.shadow_texture, frame.curve, frame.luma_lut)
         state.cache.drawer.draw_lines(
             items, view, s, width, height, linear_output=linear_output, curve=frame.curve
         )

@@ -277,6 +277,16 @@ def principled_scene(**inputs):
     light("SUN", direction=(0.3, 0.5, -0.8), energy=3.0)
 
 
+def saturated_scene():
+    """Saturated colours under AgX, which mixes the channels: a bright red shows lighter, a green darker,
+    than the grey curve per channel says (the colour lookup of the display luma)."""
+    new_scene("AgX", world=(0.1, 0.1, 0.1))
+    red, _ = diffuse("red", (0.8, 0.02, 0.02), principled=True)
+    green, _ = diffuse("green", (0.05, 0.7, 0.05))
+    sphere_on_floor(red, green)
+    light("SUN", direction=(0.3, 0.5, -0.8), energy=5.0)
+
+
 def backface_scene():
     """Planes seen from behind (one mirrored by a negative scale), lit from the camera's side."""
     new_scene("Standard", world=(0.05, 0.05, 0.05))
@@ -313,6 +323,7 @@ BUILDERS = {
     "emissive": emissive_scene,
     "metal": lambda: principled_scene(Metallic=1.0),
     "glass": lambda: principled_scene(**{"Transmission Weight": 1.0}),
+    "saturated": saturated_scene,
     "backface": backface_scene,
     "exposure_plus1": lambda: exposure_scene(1.0),
     "exposure_minus1": lambda: exposure_scene(-1.0),
@@ -360,7 +371,9 @@ def object_failures(eevee_png: str, lum_tam: np.ndarray, ids: np.ndarray) -> dic
 GROUPS = {
     "suns": "sun_standard_0,sun_standard_40,sun_standard_70,sun_agx_0,sun_agx_40,sun_agx_70",
     "lights": "point,spot,area,world,environment,environment_turned",
-    "materials": "coloured,textured,procedural,emissive,metal,glass,backface,exposure_plus1,exposure_minus1",
+    "materials": (
+        "coloured,textured,procedural,emissive,metal,glass,saturated,backface,exposure_plus1,exposure_minus1"
+    ),
 }
 
 
@@ -854,3 +867,43 @@ def test_many_lights_all_count(tmp_path, blender_user_dirs):
             ]
         else:
             assert not notes, notes
+
+
+LUMA_LOOKUP = r"""
+import tam_hatching
+from tam_hatching.core import display_curve
+from tam_hatching.render import color_management
+
+tam_hatching.register()
+scene = bpy.context.scene
+rows = {}
+for view in ("Standard", "Filmic", "AgX"):
+    scene.view_settings.view_transform = view
+    lut = color_management.luma_correction(scene)
+    if lut is None:
+        rows[view] = None
+        continue
+    n = display_curve.LUT_N
+    p = display_curve.lut_points()
+    i = int(np.argmin(np.abs(p - 4.0)))  # bright: scene-linear 4
+    j = 0  # the darkest sample, 2^-10
+    rows[view] = {
+        "greys": float(np.abs(lut[np.arange(n), np.arange(n), np.arange(n)]).max()),
+        "red": float(lut[j, j, i]),
+        "green": float(lut[j, i, j]),
+    }
+emit(rows)
+"""
+
+
+def test_colour_lookup_only_where_the_view_mixes_channels(bpy_run):
+    """The colour lookup of the display luma (color_management.luma_correction) is there for AgX, whose
+    bright saturated colours show far from the grey curve per channel, and is None for Standard and
+    Filmic (per channel); greys need no correction.
+    """
+    r = bpy_run("import numpy as np\n" + LUMA_LOOKUP).result
+    assert r["Standard"] is None and r["Filmic"] is None
+    agx = r["AgX"]
+    print(agx)
+    assert agx["greys"] <= 0.002
+    assert agx["red"] > 0.2  # AgX takes a bright red toward white
