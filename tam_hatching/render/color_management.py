@@ -147,9 +147,15 @@ def luma_correction(scene: Any) -> np.ndarray | None:
     return _LUTS[key]
 
 
-def cached_luma_correction(scene: Any) -> np.ndarray | None:
-    """``luma_correction`` if it was measured already (a viewport draw may not write data)."""
-    return _LUTS.get(view_key(scene))
+def luma_correction_for_drawing(scene: Any) -> np.ndarray | None:
+    """``luma_correction`` for a viewport draw, where Blender forbids writing data: the cached one, else
+    None now and a measurement from a timer, after which the 3D views redraw (as curve_for_drawing).
+    """
+    key = view_key(scene)
+    if key in _LUTS:
+        return _LUTS[key]
+    _measure_later(scene, ("lut", key), luma_correction)
+    return None
 
 
 def curve_for(scene: Any) -> DisplayCurve:
@@ -213,6 +219,31 @@ def display_to_scene_linear(rgba: npt.ArrayLike, curve: DisplayCurve, halfs: boo
 _PENDING: set[tuple] = set()
 
 
+def _measure_later(scene: Any, pending: tuple, measure_fn: Any) -> None:
+    """``measure_fn(scene)`` from a timer (once per ``pending`` key), then redraw the 3D views."""
+    if pending in _PENDING:
+        return
+    _PENDING.add(pending)
+    name = scene.name_full
+
+    def measure() -> None:
+        _PENDING.discard(pending)
+        target = bpy.data.scenes.get(name)
+        if target is None:
+            return None
+        measure_fn(target)
+        for window in getattr(bpy.context.window_manager, "windows", ()):
+            for area in window.screen.areas:
+                if area.type == "VIEW_3D":
+                    area.tag_redraw()
+        return None
+
+    try:
+        bpy.app.timers.register(measure, first_interval=0.0)
+    except Exception:  # no timers (e.g. while exiting): stay as drawn
+        _PENDING.discard(pending)
+
+
 def curve_for_drawing(scene: Any) -> DisplayCurve:
     """The curve for a viewport draw or depsgraph update, where Blender forbids writing data: the cached
     one, else 'Standard' now and a measurement from a timer, after which the 3D views redraw.
@@ -220,25 +251,5 @@ def curve_for_drawing(scene: Any) -> DisplayCurve:
     curve = cached_curve(scene)
     if curve is not None:
         return curve
-    key = view_key(scene)
-    if key not in _PENDING:
-        _PENDING.add(key)
-        name = scene.name_full
-
-        def measure() -> None:
-            _PENDING.discard(key)
-            target = bpy.data.scenes.get(name)
-            if target is None:
-                return None
-            curve_for(target)
-            for window in getattr(bpy.context.window_manager, "windows", ()):
-                for area in window.screen.areas:
-                    if area.type == "VIEW_3D":
-                        area.tag_redraw()
-            return None
-
-        try:
-            bpy.app.timers.register(measure, first_interval=0.0)
-        except Exception:  # no timers (e.g. while exiting): stay on Standard
-            pass
+    _measure_later(scene, view_key(scene), curve_for)
     return display_curve.standard_curve()

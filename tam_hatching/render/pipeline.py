@@ -177,13 +177,13 @@ def prepare_lights(
             f"{len(rest)} lights beyond the {shaders.MAX_LIGHTS} strongest are added to the nearest kept "
             "light of their type" + (f"; {len(left)} without one light as ambient light" if left else "")
         )
-    # The colour lookup is measured here for F12; a viewport draw (its curve given) may not write data
-    # and takes it once an F12 or a measurement made it.
+    # The colour lookup is measured here for F12; a viewport draw (its curve given) may not write data:
+    # a timer measures it (color_management.luma_correction_for_drawing).
     if curve is None:
         curve = color_management.curve_for(depsgraph.scene)
         lut = color_management.luma_correction(depsgraph.scene) if mode == "SCENE" else None
     else:
-        lut = color_management.cached_luma_correction(depsgraph.scene) if mode == "SCENE" else None
+        lut = color_management.luma_correction_for_drawing(depsgraph.scene) if mode == "SCENE" else None
     note = color_management.note_for(depsgraph.scene)
     if note:
         notes.append(note)
