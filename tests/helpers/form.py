@@ -1,7 +1,7 @@
 """Measures of strokes that follow the form, shared by the lapped-patch tests of the engine and the EEVEE
 group: the strokes' local direction from the darkness' structure tensor, the angle to a surface's
-principal directions on a grid of pixels, and the snippet that ray-casts those directions from Blender.
-tests/render/test_lapped.py has its own copies of the measures.
+principal directions on a grid of pixels, the orientation disorder, and the snippet that ray-casts those
+directions from Blender.
 """
 
 from __future__ import annotations
@@ -58,6 +58,17 @@ def stroke_angles(d: np.ndarray, sigma: float = 2.0) -> np.ndarray:
     """
     jxx, jxy, jyy = tensor(d, sigma)
     return np.degrees(0.5 * np.arctan2(2 * jxy, jxx - jyy)) + 90.0
+
+
+def disorder_map(d: np.ndarray, sigma: float = 4.0, spread: float = 6.0) -> np.ndarray:
+    """1 - coherence of the doubled-angle stroke field (the structure tensor's direction at `sigma` px,
+    as unit vectors) averaged over `spread` px, per pixel.
+    """
+    jxx, jxy, jyy = tensor(d, sigma)
+    z = (jxx - jyy) + 2j * jxy
+    z = z / np.maximum(np.abs(z), 1e-12)
+    z = blur(z.real, spread) + 1j * blur(z.imag, spread)
+    return 1.0 - np.abs(z)
 
 
 def hatched(d: np.ndarray, spread: float = 6.0) -> np.ndarray:

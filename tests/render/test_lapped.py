@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
+from helpers.form import PRINCIPAL_DIRECTIONS, angle_error, disorder_map, grid, hatched, interior
 from helpers.render_scene import SCENE_PRELUDE, darkness, tam_file
 
 pytestmark = pytest.mark.blender
@@ -21,8 +22,8 @@ STEP = 4  # px between the grid pixels measured
 
 FORM = (
     SCENE_PRELUDE
+    + PRINCIPAL_DIRECTIONS
     + r"""
-from mathutils import Vector
 tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
 setup_render(res=res)
 tam = load_tam(tam_path)
@@ -51,34 +52,6 @@ def uv_scale(ob, k):
         uv_area += 0.5 * abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
         area += tri.area
     return k * math.sqrt(area / uv_area)
-
-
-def principal_directions(ob, step, torus=True):
-    # Per grid pixel (every `step` px): the screen angles (image x right, y down; degrees) of the torus'
-    # two principal directions (around the tube, along the ring) where the pixel's ray hits it, else NaN;
-    # for another object 0 where it is hit.
-    m = cam.matrix_world
-    right, up, back = (Vector(m.col[i][:3]).normalized() for i in range(3))
-    n = res // step
-    out_a = np.full((2, n, n), np.nan)
-    for r in range(n):
-        for c in range(n):
-            x = ((c * step + 0.5) / res - 0.5) * ORTHO
-            y = (0.5 - (r * step + 0.5) / res) * ORTHO
-            origin = ob.matrix_world.inverted() @ (Vector(m.col[3][:3]) + right * x + up * y)
-            hit, p, _, _ = ob.ray_cast(origin, ob.matrix_world.inverted().to_3x3() @ -back)
-            if not hit:
-                continue
-            if not torus:
-                out_a[:, r, c] = 0.0
-                continue
-            phi = math.atan2(p.y, p.x)
-            ring = Vector((-math.sin(phi), math.cos(phi), 0.0))
-            normal = (p - Vector((math.cos(phi), math.sin(phi), 0.0))).normalized()
-            tube = normal.cross(ring)
-            for k, t in enumerate((tube, ring)):
-                out_a[k, r, c] = math.degrees(math.atan2(-t.dot(up), t.dot(right)))
-    return out_a
 
 
 res_out = {}
@@ -121,69 +94,6 @@ emit(res_out)
 )
 
 
-def _tensor(d: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The darkness' structure tensor (Jxx, Jxy, Jyy) averaged over a Gaussian of sigma px."""
-    gy, gx = np.gradient(d)
-    return _blur(gx * gx, sigma), _blur(gx * gy, sigma), _blur(gy * gy, sigma)
-
-
-def _blur(a: np.ndarray, sigma: float) -> np.ndarray:
-    r = int(3 * sigma)
-    k = np.exp(-0.5 * (np.arange(-r, r + 1) / sigma) ** 2)
-    k /= k.sum()
-    a = np.apply_along_axis(lambda x: np.convolve(x, k, mode="same"), 0, a)
-    return np.apply_along_axis(lambda x: np.convolve(x, k, mode="same"), 1, a)
-
-
-def stroke_angles(d: np.ndarray, sigma: float = 2.0) -> np.ndarray:
-    """The strokes' local direction per pixel, degrees (image x right, y down): the structure tensor's weak
-    axis, across the darkness' gradient.
-    """
-    jxx, jxy, jyy = _tensor(d, sigma)
-    return np.degrees(0.5 * np.arctan2(2 * jxy, jxx - jyy)) + 90.0
-
-
-def disorder_map(d: np.ndarray, sigma: float = 4.0, spread: float = 6.0) -> np.ndarray:
-    """1 - coherence of the doubled-angle stroke field (the structure tensor's direction at `sigma` px,
-    as unit vectors) averaged over `spread` px, per pixel.
-    """
-    jxx, jxy, jyy = _tensor(d, sigma)
-    z = (jxx - jyy) + 2j * jxy
-    z = z / np.maximum(np.abs(z), 1e-12)
-    z = _blur(z.real, spread) + 1j * _blur(z.imag, spread)
-    return 1.0 - np.abs(z)
-
-
-def _hatched(d: np.ndarray, spread: float = 6.0) -> np.ndarray:
-    """Pixels where strokes show: neither paper nor solid ink around them."""
-    m = _blur(d, spread)
-    return (m > 0.08) & (m < 0.8) & (_blur((d > 0.02).astype(float), spread) > 0.05)
-
-
-def _interior(hit: np.ndarray, cells: int = 4) -> np.ndarray:
-    """Grid cells whose neighbours within `cells` are all on the surface (away from outlines, whose
-    edge against the background is no stroke).
-    """
-    out = hit.copy()
-    for dy in range(-cells, cells + 1):
-        for dx in range(-cells, cells + 1):
-            out &= np.roll(np.roll(hit, dy, axis=0), dx, axis=1)
-    return out
-
-
-def _grid(a: np.ndarray, step: int, shape: tuple[int, ...]) -> np.ndarray:
-    return a[step // 2 :: step, step // 2 :: step][: shape[0], : shape[1]]
-
-
-def angle_error(d: np.ndarray, directions: np.ndarray, mask: np.ndarray, step: int) -> np.ndarray:
-    """Per grid pixel in mask: the angle between the strokes and the nearer of the two principal
-    directions (degrees, 0 to 90).
-    """
-    a = _grid(stroke_angles(d), step, mask.shape)
-    diff = np.abs((a[None] - directions + 90.0) % 180.0 - 90.0)
-    return diff.min(axis=0)[mask]
-
-
 def test_lapped_strokes_follow_the_form(tmp_path, tmp_path_factory, blender_user_dirs):
     tam = tam_file(tmp_path_factory)
     r = run_bpy(FORM, args=[str(tam), str(tmp_path), str(RES), str(STEP)], user_dirs=blender_user_dirs).result
@@ -192,17 +102,17 @@ def test_lapped_strokes_follow_the_form(tmp_path, tmp_path_factory, blender_user
     assert r["torus lapped attributes after smart"] == []  # the Smart UV method replaces the patches
 
     directions = np.array(r["directions"])
-    interior = {
-        "torus": _interior(np.isfinite(directions[0])),
-        "monkey": _interior(np.isfinite(np.array(r["monkey hits"]))),
+    inside = {
+        "torus": interior(np.isfinite(directions[0])),
+        "monkey": interior(np.isfinite(np.array(r["monkey hits"]))),
     }
     figures = {}
     for name in ("torus lapped", "torus smart", "torus box", "monkey lapped", "monkey smart"):
         d = darkness(r[name])
         shape = name.split()[0]
-        mask = interior[shape] & _grid(_hatched(d), STEP, interior[shape].shape)
+        mask = inside[shape] & grid(hatched(d), STEP, inside[shape].shape)
         figures[name] = {
-            "disorder": float(_grid(disorder_map(d), STEP, mask.shape)[mask].mean()),
+            "disorder": float(grid(disorder_map(d), STEP, mask.shape)[mask].mean()),
             "samples": int(mask.sum()),
         }
         if shape == "torus":
