@@ -3,7 +3,12 @@
  * perspective view (0: orthographic). */
 void main()
 {
+#ifdef INSTANCED
+  /* The instanced variant: light_model_view is the light's view alone. */
+  vec4 p = light_model_view * (inst.model[gpu_InstanceIndex] * vec4(pos, 1.0));
+#else
   vec4 p = light_model_view * vec4(pos, 1.0);
+#endif
   v_lpos = p.xyz;
   float z = shadow_proj.y * p.z + shadow_proj.z;
   gl_Position = shadow_proj.w > 0.0 ? vec4(p.xy * shadow_proj.x, z, -p.z) : vec4(p.xy * shadow_proj.x, z, 1.0);

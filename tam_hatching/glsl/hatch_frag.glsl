@@ -46,10 +46,10 @@ vec2 hash22(vec2 p)
 
 vec4 cell_variant(vec2 id)
 {
-  vec2 h = hash22(id * 1.618 + obj.tile_vary.w + 7.0);
+  vec2 h = hash22(id * 1.618 + v_tile.z + 7.0);
   vec2 r = hash22(id.yx + 3.0);
   float a = (2.0 * r.x - 1.0) * TILE_TURN + (r.y < 0.5 ? 3.14159265 : 0.0);
-  return vec4(obj.tile_vary.yz + h, cos(a), sin(a));
+  return vec4(v_tile.xy + h, cos(a), sin(a));
 }
 
 /* The patches at st: the lattice sites of the (up to) three nearest, their tone shares in e (summing to
@@ -66,7 +66,7 @@ vec4 cell_variant(vec2 id)
 vec2 tri_site(vec2 g)
 {
   return vec2(TRI_SIDE * (g.x + 0.5 * g.y), TRI_ROW * g.y) +
-         TILE_JITTER * (2.0 * hash22(g + obj.tile_vary.w) - 1.0);
+         TILE_JITTER * (2.0 * hash22(g + v_tile.z) - 1.0);
 }
 
 int tile_cells(vec2 st, out vec2 c0, out vec2 c1, out vec2 c2, out vec3 e)
@@ -77,7 +77,7 @@ int tile_cells(vec2 st, out vec2 c0, out vec2 c1, out vec2 c2, out vec3 e)
     return 0; /* no patches: the object's offset alone */
   }
   vec2 p = st / TILE_PATCH;
-  p += 0.25 * sin(p.yx * vec2(2.7, 2.3) + obj.tile_vary.w);
+  p += 0.25 * sin(p.yx * vec2(2.7, 2.3) + v_tile.z);
   /* Lattice coordinates; the triangle (g, g + x, g + y) or (g + 1, g + x, g + y). */
   float v = p.y / TRI_ROW;
   vec2 l = vec2(p.x / TRI_SIDE - 0.5 * v, v);
@@ -155,7 +155,7 @@ vec3 hatch_octave(vec2 st, vec2 axis, int n, float lod, float rho, int pin)
    * code still runs, a loop runs only as often as the pixels drawn together need. */
   vec3 c = vec3(0.0);
   for (int k = 0; k < max(m, 1); k++) {
-    vec4 v = m == 0 ? vec4(obj.tile_vary.yz, 1.0, 0.0) : cell_variant(k == 0 ? c0 : (k == 1 ? c1 : c2));
+    vec4 v = m == 0 ? vec4(v_tile.xy, 1.0, 0.0) : cell_variant(k == 0 ? c0 : (k == 1 ? c1 : c2));
     float share = k == 0 ? e.x : (k == 1 ? e.y : e.z);
     vec3 b = vec3(0.0);
     g_dark = m > 1 ? 1.0 - pow(max(1.0 - dark, 0.0), share) : dark;

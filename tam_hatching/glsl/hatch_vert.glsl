@@ -3,7 +3,8 @@ void main()
 {
   vec4 wp = world_position();
   v_wpos = wp.xyz;
-  v_wnor = normalize(mat3(obj.normal_matrix) * nor);
+  v_wnor = normalize(mat3(OBJECT_NORMAL) * nor);
+  v_tile = OBJECT_TILE.yzw;
   v_opos = pos;
   v_onor = nor;
   v_uv = uv;

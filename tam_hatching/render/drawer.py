@@ -5,6 +5,7 @@ data, and the render targets kept between frames.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -14,6 +15,23 @@ from .display import cached_standard_curve, display_to_linear, modulation_textur
 from .items import DrawItem, albedo_coords, world_bounds
 from .lights import ShadowAtlas, ShadowView
 from .view import View, stroke_size_factor
+
+_IDENTITY = np.identity(4)
+
+
+@dataclass
+class _Draw:
+    """A draw of the camera passes: one item, or several drawn instanced (``instances`` set)."""
+
+    items: list[DrawItem]
+    tex: Any  # gpu_textures.TamTextures
+    mod: Any  # modulation or albedo texture
+    alpha_images: bool
+    opaque: bool
+    packing: tuple  # (pack_object_data args, kwargs, kwargs shared by a group or None)
+    cull: bool = False  # an instanced group's culling
+    obj_ubo: Any = None
+    instances: list[tuple[Any, int]] = field(default_factory=list)  # (InstanceData buffer, count)
 
 
 class Drawer:
@@ -31,6 +49,7 @@ class Drawer:
         # ObjectData buffers by their packing arguments: those of the last draw_items, and this one's.
         self.object_ubos: dict[Any, Any] = {}
         self.object_ubos_used: dict[Any, Any] = {}
+        self.hatch_draws = 0  # draw calls of the last hatch pass (an instanced call counts one)
 
     def batch_key(self, item: DrawItem) -> Any:
         return item.arrays.digest() if self.keep_targets else item.key
@@ -45,7 +64,8 @@ class Drawer:
         return b
 
     def clear(self) -> None:
-        """Drop the GPU resources kept for the next draw (batches, object buffers)."""
+        """Drop the GPU resources kept for the next draw (batches, object buffers, the drawn shadow map)."""
+        self.shadow_drawn = None
         self.batches.clear()
         self.object_ubos.clear()
         self.object_ubos_used.clear()
@@ -90,14 +110,23 @@ class Drawer:
         white = gpu_textures.white_texture()
         fb = gpu.types.GPUFrameBuffer(depth_slot=depth, color_slots=color)
         viewport = gpu.state.viewport_get()
+        alone, groups = self._shadow_groups(items)
         with fb.bind():
             fb.clear(color=(1.0, 1.0, 1.0, 1.0), depth=1.0)
             gpu.state.depth_test_set("LESS_EQUAL")
             gpu.state.depth_mask_set(True)
             for view, rect in zip(atlas.views, atlas.pixel_rects, strict=True):
                 gpu.state.viewport_set(*rect)
-                for it in items:
+                for it in alone:
                     self._draw_slots(it, None, white, shadow=view)
+                if groups:
+                    # The order does not matter: a LESS_EQUAL pass keeps the nearest depth whatever it is.
+                    sh = shaders.get_depth_shader(alpha_image=False, opaque=True, instanced=True)
+                    sh.bind()
+                    sh.uniform_float("shadow_proj", view.proj_params)
+                    sh.uniform_float("light_model_view", view.view)
+                    for (_key, _flipped, cull), (first, instances) in groups.items():
+                        self._draw_instances(first, sh, instances, cull)
             gpu.state.face_culling_set("NONE")
             gpu.state.front_facing_set(False)
             gpu.state.depth_test_set("NONE")
@@ -106,6 +135,29 @@ class Drawer:
         if key is not None:
             self.shadow_drawn = (key, color)
         return color, depth
+
+    def _shadow_groups(self, items: list[DrawItem]) -> tuple[list[DrawItem], dict[Any, tuple]]:
+        """The shadow pass's casters: those drawn alone, and groups of at least two that share a mesh,
+        handedness and culling and cast with the whole mesh and no cut (key -> (first item, instance
+        buffers)), drawn instanced in every light view.
+        """
+        alone: list[DrawItem] = []
+        grouped: dict[Any, list[DrawItem]] = {}
+        for it in items:
+            ranges = [(sf, first, count) for sf, first, count in it.draw_ranges() if sf.shadow]
+            whole = len(ranges) == 1 and ranges[0][1] == 0 and ranges[0][2] == it.arrays.indices.size
+            if not (whole and self.instancing and ranges[0][0].shadow_alpha.cuts_nothing):
+                alone.append(it)
+                continue
+            flipped = it.matrix.to_3x3().determinant() < 0.0
+            grouped.setdefault((self.batch_key(it), flipped, ranges[0][0].cull_shadow), []).append(it)
+        groups = {}
+        for key, members in grouped.items():
+            if len(members) == 1:
+                alone.append(members[0])
+            else:
+                groups[key] = (members[0], self._instance_ubos(members))
+        return alone, groups
 
     def _draw_slots(
         self,
@@ -159,108 +211,157 @@ class Drawer:
         (a third of the demo's hatch pass).  The pixels are the same: with LESS_EQUAL each pixel keeps the
         last-drawn of its nearest fragments either way, and the prepass's depths are the hatch pass's own
         (lib_position.glsl).
+
+        Objects that share a mesh, a shader, textures and all their ObjectData but the matrices and tile
+        offset (linked duplicates, scattered instances) draw in one instanced call per INSTANCES of them,
+        in both passes, at the place of the first of them: llvmpipe spent about 0.3 ms on each draw of a
+        frame of 2,000 cubes.
         """
         import gpu
 
         white = gpu_textures.white_texture()
         curve_tex = gpu_textures.display_curve_texture(curve or cached_standard_curve())
         lut_tex = gpu_textures.luma_lut_texture(luma_lut)
-        draws = [(it, *self._object_data(it, white)) for it in items if it.drawn]
+        draws = self._camera_draws([it for it in items if it.drawn], white)
         self.object_ubos, self.object_ubos_used = self.object_ubos_used, {}
         gpu.state.depth_test_set("LESS_EQUAL")
         gpu.state.depth_mask_set(True)
         prepass = shaders.get_prepass_shader()
         gpu.state.color_mask_set(False, False, False, False)
         try:
-            prepass.bind()
-            prepass.uniform_block("scene", ubo)
-            instanced: dict[Any, list[tuple[DrawItem, Any]]] = {}
-            for it, obj_ubo, _tex, _mod, _alpha_images, opaque in draws:
-                if opaque:
-                    group = self._instance_group(it)
-                    if group is not None:
-                        instanced.setdefault(group, []).append((it, obj_ubo))
-                        continue
-                    prepass.uniform_block("obj", obj_ubo)
-                    self._draw_slots(it, prepass, white, opaque=True, depth_only=True)
-            self._draw_instanced_prepass(instanced, ubo, prepass, white)
+            for d in draws:
+                if not d.opaque:
+                    continue
+                if d.instances:
+                    sh = shaders.get_prepass_shader(instanced=True)
+                    sh.bind()
+                    sh.uniform_block("scene", ubo)
+                    self._draw_instances(d.items[0], sh, d.instances, d.cull)
+                else:
+                    prepass.bind()
+                    prepass.uniform_block("scene", ubo)
+                    prepass.uniform_block("obj", d.obj_ubo)
+                    self._draw_slots(d.items[0], prepass, white, opaque=True, depth_only=True)
         finally:
             gpu.state.color_mask_set(True, True, True, True)
         bound = None
-        for it, obj_ubo, tex, mod, alpha_images, opaque in draws:
+        self.hatch_draws = sum(
+            len(d.instances) if d.instances else len(d.items[0].draw_ranges()) for d in draws
+        )
+        for d in draws:
+            it = d.items[0]
             sh = shaders.get_hatch_shader(
                 it.scheme,
-                len(tex.sizes),
-                alpha_image=alpha_images,
+                len(d.tex.sizes),
+                alpha_image=d.alpha_images,
                 modulation=it.modulation_strength > 0.0,
-                opaque=opaque,
+                opaque=d.opaque,
+                instanced=bool(d.instances),
             )
-            # Objects in a row with the same shader and textures (instances, kitbashed parts) bind once.
-            if bound is None or bound[0] is not sh or bound[1] is not tex or bound[2] is not mod:
+            # Objects in a row with the same shader and textures (kitbashed parts) bind once.
+            if bound is None or bound[0] is not sh or bound[1] is not d.tex or bound[2] is not d.mod:
                 sh.bind()
                 sh.uniform_block("scene", ubo)
-                tex.bind(sh)
+                d.tex.bind(sh)
                 sh.uniform_sampler("shadow_map", shadow_tex if shadow_tex is not None else white)
                 sh.uniform_sampler("display_curve", curve_tex)
                 sh.uniform_sampler("luma_lut", lut_tex)
-                sh.uniform_sampler("modulation_image", mod)
-                bound = (sh, tex, mod)
-            sh.uniform_block("obj", obj_ubo)
-            self._draw_slots(it, sh, white, alpha_images=alpha_images, opaque=opaque)
+                sh.uniform_sampler("modulation_image", d.mod)
+                bound = (sh, d.tex, d.mod)
+            sh.uniform_block("obj", d.obj_ubo)
+            if d.instances:
+                sh.uniform_float("holdout", 0.0)  # holdout slots draw alone (_instance_group)
+                self._draw_instances(it, sh, d.instances, d.cull)
+            else:
+                self._draw_slots(it, sh, white, alpha_images=d.alpha_images, opaque=d.opaque)
         gpu.state.face_culling_set("NONE")
         gpu.state.front_facing_set(False)
         gpu.state.depth_test_set("NONE")
         gpu.state.depth_mask_set(False)
 
-    def _instance_group(self, it: DrawItem) -> tuple | None:
-        """What an opaque item shares with the others the depth prepass can draw in one instanced call:
-        its mesh, its handedness and its one drawn range's culling; None when its drawn triangles are
-        not the whole mesh in one range (only whole batches draw instanced).
+    # Draw objects of one mesh and ObjectData instanced (off: each alone, as a test's reference).
+    instancing = True
+
+    def _camera_draws(self, items: list[DrawItem], white: Any) -> list[_Draw]:
+        """The camera passes' draws, in the items' order: an item alone, or a group of items that
+        ``_instance_group`` and all ObjectData but the matrices and tile offset share (their instance
+        buffers made), at the place of its first item.
         """
-        ranges = [(sf.cull, first, count) for sf, first, count in it.draw_ranges() if sf.draw]
+        draws: list[_Draw] = []
+        groups: dict[Any, _Draw] = {}
+        for it in items:
+            args, kwargs, tex, mod, alpha_images, opaque = self._object_args(it, white)
+            group = self._instance_group(it) if opaque and self.instancing else None
+            if group is not None:
+                shared_kwargs = {**kwargs, "tile_vary": (it.tile_vary[0], 0.0, 0.0, 0.0)}
+                key = (group, id(tex), id(mod), self._ubo_key((_IDENTITY, *args[1:]), shared_kwargs))
+                d = groups.get(key)
+                if d is not None:
+                    d.items.append(it)
+                    continue
+                d = _Draw([it], tex, mod, alpha_images, opaque, (args, kwargs, shared_kwargs), group[2])
+                groups[key] = d
+            else:
+                d = _Draw([it], tex, mod, alpha_images, opaque, (args, kwargs, None))
+            draws.append(d)
+        for d in draws:
+            args, kwargs, shared_kwargs = d.packing
+            if len(d.items) > 1:
+                d.obj_ubo = self._object_ubo((_IDENTITY, *args[1:]), shared_kwargs)
+                d.instances = self._instance_ubos(d.items)
+            else:
+                d.obj_ubo = self._object_ubo(args, kwargs)
+        return draws
+
+    def _instance_group(self, it: DrawItem) -> tuple | None:
+        """What an opaque item shares with the others it can draw with in one instanced call: its mesh,
+        its handedness and its one drawn range's culling; None when its drawn triangles are not the whole
+        mesh in one range (only whole batches draw instanced) or are a holdout.
+        """
+        ranges = [(sf, first, count) for sf, first, count in it.draw_ranges() if sf.draw]
         if len(ranges) != 1 or ranges[0][1] != 0 or ranges[0][2] != it.arrays.indices.size:
             return None
-        return (self.batch_key(it), it.matrix.to_3x3().determinant() < 0.0, ranges[0][0])
+        if ranges[0][0].holdout:
+            return None
+        return (self.batch_key(it), it.matrix.to_3x3().determinant() < 0.0, ranges[0][0].cull)
 
-    def _draw_instanced_prepass(
-        self, groups: dict[Any, list[tuple[DrawItem, Any]]], ubo: Any, prepass: Any, white: Any
-    ) -> None:
-        """The depth prepass of (item, ObjectData buffer) pairs grouped by ``_instance_group``: one draw
-        per mesh and up to shaders.INSTANCES objects (their model matrices in one uniform buffer), an
-        object alone as the others.  The order does not matter here: the depth a LESS_EQUAL pass leaves
-        is the nearest whatever the order.
+    def _instance_ubos(self, items: list[DrawItem]) -> list[tuple[Any, int]]:
+        """(InstanceData uniform buffer, count) per INSTANCES of ``items``; a buffer of the same floats
+        as the last draw's is kept (still objects cost no packing or upload).
         """
         import gpu
 
-        sh = None
-        kept = []
-        for (_key, flipped, cull), members in groups.items():
-            if len(members) == 1:
-                it, obj_ubo = members[0]
-                prepass.bind()
-                prepass.uniform_block("scene", ubo)
-                prepass.uniform_block("obj", obj_ubo)
-                self._draw_slots(it, prepass, white, opaque=True, depth_only=True)
-                continue
-            if sh is None:
-                sh = shaders.get_prepass_shader(instanced=True)
-            sh.bind()
-            sh.uniform_block("scene", ubo)
-            batch = self.batch(members[0][0])
-            gpu.state.front_facing_set(flipped)
-            gpu.state.face_culling_set("BACK" if cull else "NONE")
-            for start in range(0, len(members), shaders.INSTANCES):
-                chunk = members[start : start + shaders.INSTANCES]
-                data = np.zeros((shaders.INSTANCES, 16), np.float32)
-                data[: len(chunk)] = [shaders.model_cols(it.matrix) for it, _ubo in chunk]
-                # Referenced until the pass is done: the binding does not keep the buffer alive.
-                kept.append(gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data)))
-                sh.uniform_block("inst", kept[-1])
-                batch.draw_instanced(sh, instance_count=len(chunk))
+        out = []
+        for start in range(0, len(items), shaders.INSTANCES):
+            chunk = items[start : start + shaders.INSTANCES]
+            data = shaders.pack_instance_data(
+                [np.asarray(it.matrix) for it in chunk], [it.tile_vary for it in chunk]
+            )
+            key = ("instances", data.tobytes())
+            hit = self._kept_ubo(key)
+            if hit is None:
+                hit = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
+            self.object_ubos_used[key] = hit
+            out.append((hit, len(chunk)))
+        return out
 
-    def _object_data(self, it: DrawItem, white: Any) -> tuple[Any, Any, Any, bool, bool]:
-        """(ObjectData uniform buffer, TAM textures, modulation or albedo texture, whether a drawn slot
-        reads an alpha image, whether the drawn slots cut nothing) of an item.
+    def _draw_instances(self, it: DrawItem, sh: Any, instances: list[tuple[Any, int]], cull: bool) -> None:
+        """Draw ``it``'s whole batch once per object of ``instances`` with the bound shader ``sh``."""
+        import gpu
+
+        batch = self.batch(it)
+        if batch is None:
+            return
+        gpu.state.front_facing_set(it.matrix.to_3x3().determinant() < 0.0)
+        gpu.state.face_culling_set("BACK" if cull else "NONE")
+        for ubo, count in instances:
+            sh.uniform_block("inst", ubo)
+            batch.draw_instanced(sh, instance_count=count)
+
+    def _object_args(self, it: DrawItem, white: Any) -> tuple[tuple, dict, Any, Any, bool, bool]:
+        """(pack_object_data's arguments and keyword arguments, TAM textures, modulation or albedo
+        texture, whether a drawn slot reads an alpha image, whether the drawn slots cut nothing) of an
+        item.
         """
         tex = gpu_textures.get_textures(it.tam, it.scheme, it.layout, it.threshold_seed)
         alpha_images = any(sf.alpha.src is not None for sf in it.slot_surfaces if sf.draw)
@@ -286,7 +387,7 @@ class Drawer:
             it.lod_bias + math.log2(self.scale),
             1.0 if tex.is_color else 0.0,
         )
-        obj_ubo = self._object_ubo(
+        args = (
             it.matrix,
             it.uv_xform,
             it.tone_params,
@@ -298,27 +399,38 @@ class Drawer:
             ),
             tex.sizes,
             tex.six_tones,
-            slot_albedo=shading.slot_albedo if shading is not None else None,
-            slot_add=shading.slot_add if shading is not None else None,
-            slot_emission=shading.slot_emission if shading is not None else None,
-            slot_lamp_share=shading.slot_lamp_share if shading is not None else None,
-            albedo=albedo_kind,
-            albedo_coords=coords,
-            checker_scale=texture.checker if albedo_kind else 0.0,
-            tile_vary=it.tile_vary,
-            edge_tones=tex.edge_tones,
-            octaves=self.octaves,
         )
-        return obj_ubo, tex, mod, alpha_images, opaque
+        kwargs = {
+            "slot_albedo": shading.slot_albedo if shading is not None else None,
+            "slot_add": shading.slot_add if shading is not None else None,
+            "slot_emission": shading.slot_emission if shading is not None else None,
+            "slot_lamp_share": shading.slot_lamp_share if shading is not None else None,
+            "albedo": albedo_kind,
+            "albedo_coords": coords,
+            "checker_scale": texture.checker if albedo_kind else 0.0,
+            "tile_vary": it.tile_vary,
+            "edge_tones": tex.edge_tones,
+            "octaves": self.octaves,
+        }
+        return args, kwargs, tex, mod, alpha_images, opaque
 
-    def _object_ubo(self, *args: Any, **kwargs: Any) -> Any:
+    def _kept_ubo(self, key: Any) -> Any | None:
+        """The buffer of ``key`` kept from the last draw or made earlier in this one."""
+        hit = self.object_ubos.get(key)
+        return self.object_ubos_used.get(key) if hit is None else hit
+
+    @staticmethod
+    def _ubo_key(args: tuple, kwargs: dict) -> tuple:
+        return (tuple(kwargs), *map(_hashable, args), *map(_hashable, kwargs.values()))
+
+    def _object_ubo(self, args: tuple, kwargs: dict) -> Any:
         """The ObjectData uniform buffer of ``shaders.pack_object_data(*args, **kwargs)``: the one kept
         from the last draw when the arguments are the same (a still object costs no packing or upload).
         """
         import gpu
 
-        key = (tuple(kwargs), *map(_hashable, args), *map(_hashable, kwargs.values()))
-        hit = self.object_ubos.get(key)
+        key = self._ubo_key(args, kwargs)
+        hit = self._kept_ubo(key)
         if hit is None:
             data = shaders.pack_object_data(*args, **kwargs)
             hit = gpu.types.GPUUniformBuf(gpu.types.Buffer("FLOAT", data.size, data))
@@ -360,12 +472,15 @@ class Drawer:
             return 0
         eye = np.asarray(view.position, dtype=np.float64)
         view_dir = np.asarray(view.direction, dtype=np.float64)
-        chunks = []
+        by_mesh: dict[int, tuple[Any, list[np.ndarray]]] = {}  # instances of a mesh select in one go
         for it in items:
-            if it.arrays.edges is None or not it.drawn:
-                continue
-            seg = it.arrays.edges.select(
-                np.asarray(it.matrix),
+            if it.arrays.edges is not None and it.drawn:
+                entry = by_mesh.setdefault(id(it.arrays.edges), (it.arrays.edges, []))
+                entry[1].append(np.asarray(it.matrix))
+        chunks = []
+        for edges, matrices in by_mesh.values():
+            seg = edges.select(
+                np.array(matrices),
                 eye,
                 view_dir,
                 view.perspective,

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from . import uv_islands
-from .shaders import normal_matrix
+from .shaders import normal_matrices
 
 # Object types Blender can turn into a mesh (to_mesh): drawn as surfaces.
 MESHABLE = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
@@ -45,7 +45,7 @@ class EdgeData:
 
     def select(
         self,
-        matrix: np.ndarray,
+        matrices: np.ndarray,
         eye: np.ndarray,
         view_dir: np.ndarray,
         perspective: bool,
@@ -53,22 +53,32 @@ class EdgeData:
         creases: bool,
         crease_angle: float,
     ) -> np.ndarray:
-        """(k, 2, 3) world-space segments of the lines to draw for a view."""
-        m = np.asarray(matrix, dtype=np.float64)
-        pick = np.zeros(len(self.edges), bool)
+        """(k, 2, 3) world-space segments of the lines to draw for a view, of the mesh placed by each of
+        ``matrices`` ((n, 4, 4), or one 4x4): instances of one mesh select in one go.
+        """
+        ms = np.asarray(matrices, dtype=np.float64).reshape(-1, 4, 4)
         boundary = self.faces[:, 1] < 0
-        if silhouettes and len(self.face_normals):
-            nm = normal_matrix(m[:3, :3])
-            n = self.face_normals @ nm.T
-            c = self.face_centers @ m[:3, :3].T + m[:3, 3]
-            v = (eye[None, :] - c) if perspective else np.broadcast_to(-view_dir, c.shape)
-            front = np.sum(n * v, axis=1) > 0.0
-            f0, f1 = self.faces[:, 0], np.maximum(self.faces[:, 1], 0)
-            pick |= boundary | (~boundary & (front[f0] != front[f1]))
+        fixed = boundary if silhouettes and len(self.face_normals) else np.zeros(len(self.edges), bool)
         if creases:
-            pick |= ~boundary & ((self.angle > crease_angle) | self.sharp)
-        seg = self.positions[self.edges[pick]].astype(np.float64)  # (k, 2, 3)
-        return seg @ m[:3, :3].T + m[:3, 3]
+            fixed = fixed | (~boundary & ((self.angle > crease_angle) | self.sharp))
+        f0, f1 = self.faces[:, 0], np.maximum(self.faces[:, 1], 0)
+        ends = self.positions[self.edges].astype(np.float64)  # (e, 2, 3)
+        out = []
+        # Instances in chunks of about a million edges: (chunk, edges) arrays stay small.
+        step = max(1, (1 << 20) // max(len(self.edges), 1))
+        for start in range(0, len(ms), step):
+            m = ms[start : start + step]
+            pick = np.broadcast_to(fixed, (len(m), len(self.edges))).copy()
+            if silhouettes and len(self.face_normals):
+                n = np.einsum("fj,kij->kfi", self.face_normals, normal_matrices(m[:, :3, :3]))
+                c = np.einsum("fj,kij->kfi", self.face_centers, m[:, :3, :3]) + m[:, None, :3, 3]
+                v = (eye[None, None, :] - c) if perspective else -view_dir[None, None, :]
+                front = np.sum(n * v, axis=2) > 0.0
+                pick |= ~boundary[None, :] & (front[:, f0] != front[:, f1])
+            which, edge = np.nonzero(pick)
+            seg = np.einsum("spj,sij->spi", ends[edge], m[which, :3, :3]) + m[which, None, :3, 3]
+            out.append(seg)
+        return np.concatenate(out) if out else np.zeros((0, 2, 3))
 
 
 def edge_data(mesh: Any, positions: np.ndarray) -> EdgeData:

@@ -141,14 +141,25 @@ EDGE_VEC4S = (pack.EDGE_SAMPLES * MAX_LEVELS + 3) // 4  # a row of lookup tones 
 OBJECT_DATA_FLOATS = 16 + 16 + 4 * 13 + 12 * MAX_SLOTS + 8 + 4 * EDGE_VEC4S
 
 
-def normal_matrix(m3: Any) -> np.ndarray:
-    """Inverse transpose of a 3x3 matrix (identity where it is singular), from its cofactors: inside a
-    render numpy's LAPACK calls took about 1 ms each (its threads wait on llvmpipe's), these microseconds.
+def normal_matrices(m3: Any) -> np.ndarray:
+    """Inverse transposes of (k, 3, 3) matrices (identity where one is singular), from their cofactors:
+    inside a render numpy's LAPACK calls took about 1 ms each (its threads wait on llvmpipe's), these
+    microseconds.
     """
-    r = np.asarray(m3, dtype=np.float64)
-    cof = np.array([np.cross(r[1], r[2]), np.cross(r[2], r[0]), np.cross(r[0], r[1])])
-    det = float(np.dot(r[0], cof[0]))
-    return cof / det if abs(det) > 1e-20 else np.identity(3)
+    r = np.asarray(m3, dtype=np.float64).reshape(-1, 3, 3)
+    cof = np.stack(
+        [np.cross(r[:, 1], r[:, 2]), np.cross(r[:, 2], r[:, 0]), np.cross(r[:, 0], r[:, 1])], axis=1
+    )
+    det = np.einsum("ij,ij->i", r[:, 0], cof[:, 0])
+    ok = np.abs(det) > 1e-20
+    out = np.tile(np.identity(3), (len(r), 1, 1))
+    out[ok] = cof[ok] / det[ok, None, None]
+    return out
+
+
+def normal_matrix(m3: Any) -> np.ndarray:
+    """Inverse transpose of a 3x3 matrix (identity where it is singular): see normal_matrices."""
+    return normal_matrices(m3)[0]
 
 
 def _per_slot(values: Any, columns: int = 3, rgb: float = 0.0) -> np.ndarray:
@@ -240,7 +251,12 @@ def pack_object_data(
 
 
 def _hatch_info(
-    scheme: str, n_levels: int, alpha_image: bool = True, modulation: bool = True, opaque: bool = False
+    scheme: str,
+    n_levels: int,
+    alpha_image: bool = True,
+    modulation: bool = True,
+    opaque: bool = False,
+    instanced: bool = False,
 ) -> Any:
     import gpu
 
@@ -260,6 +276,7 @@ def _hatch_info(
     iface.smooth("VEC3", "v_light")
     iface.smooth("FLOAT", "v_slot")
     iface.flat("VEC3", "v_island")
+    iface.flat("VEC3", "v_tile")  # the object's tile offset and patch seed (ObjectData.tile_vary.yzw)
     for k in range(3):
         iface.smooth("VEC3", f"v_lap{k}")
     if scheme == "BLEND6":
@@ -273,8 +290,10 @@ def _hatch_info(
     info.define("MAX_SLOTS", str(MAX_SLOTS))
     _curve_defines(info)
     info.define(f"SCHEME_{scheme}", "1")
-    info.typedef_source(_scene_typedef())
+    info.typedef_source(_scene_typedef() + _instance_typedef())
     info.uniform_buf(0, "SceneData", "scene")
+    if instanced:
+        _instanced(info)
     info.vertex_in(0, "VEC3", "pos")
     info.vertex_in(1, "VEC3", "nor")
     info.vertex_in(2, "VEC2", "uv")
@@ -339,7 +358,7 @@ def _surface_constants(info: Any) -> None:
     info.push_constant("VEC4", "alpha_map")
 
 
-_SHADERS: dict[tuple[str, int, bool, bool, bool], Any] = {}
+_SHADERS: dict[tuple[str, int, bool, bool, bool, bool], Any] = {}
 
 
 def _compile(info: Any, what: str) -> Any:
@@ -353,28 +372,40 @@ def _compile(info: Any, what: str) -> Any:
 
 
 def get_hatch_shader(
-    scheme: str, n_levels: int, alpha_image: bool = True, modulation: bool = True, opaque: bool = False
+    scheme: str,
+    n_levels: int,
+    alpha_image: bool = True,
+    modulation: bool = True,
+    opaque: bool = False,
+    instanced: bool = False,
 ) -> Any:
     """The hatch shader of a scheme and level count; ``alpha_image``: with the path that reads material
     alpha from an image, ``modulation``: with the modulation image's lookups.  The variants without leave
     that code out: llvmpipe runs the texture fetches of a branch not taken too.  ``opaque``: the variant of
     objects whose drawn slots cut nothing (constant alpha 1): no discard, so depth is tested and written
-    before shading.
+    before shading.  ``instanced`` (opaque only): the variant that draws up to INSTANCES objects of one
+    mesh and ObjectData at once, their matrices and tile offsets in the InstanceData block ``inst``.
     """
     alpha_image = alpha_image and not opaque
-    key = (scheme, n_levels, alpha_image, modulation, opaque)
+    instanced = instanced and opaque
+    key = (scheme, n_levels, alpha_image, modulation, opaque, instanced)
     sh = _SHADERS.get(key)
     if sh is None:
         what = f"{scheme.lower()} {n_levels}-level"
         flags = (("alpha image", alpha_image), ("modulation", modulation), ("opaque", opaque))
         extras = [name for name, on in flags if on]
-        what += f" ({', '.join(extras)})" if extras else ""
-        sh = _SHADERS[key] = _compile(_hatch_info(scheme, n_levels, alpha_image, modulation, opaque), what)
+        what = ("instanced " if instanced else "") + what + (f" ({', '.join(extras)})" if extras else "")
+        info = _hatch_info(scheme, n_levels, alpha_image, modulation, opaque, instanced)
+        sh = _SHADERS[key] = _compile(info, what)
     return sh
 
 
 _PREPASS_SHADERS: dict[bool, Any] = {}
-INSTANCES = 256  # model matrices per instanced prepass draw: 16 KB, the least uniform block GL promises
+# Objects per instanced draw: their InstanceData (a model and a normal matrix, a tile offset each) fills
+# 16 KB, the least uniform block GL promises.
+INSTANCES = 112
+INSTANCE_DATA_FLOATS = 36 * INSTANCES
+INSTANCE_BINDING = 2  # after SceneData (0) and ObjectData (1)
 
 
 def model_cols(model: Any) -> np.ndarray:
@@ -382,25 +413,59 @@ def model_cols(model: Any) -> np.ndarray:
     return _mat_cols(np.asarray([list(r) for r in model], dtype=np.float64))
 
 
+def _instance_typedef() -> str:
+    return (
+        "\nstruct InstanceData {\n"
+        f"  mat4 model[{INSTANCES}];\n"
+        f"  mat4 normal[{INSTANCES}];\n"
+        f"  vec4 tile[{INSTANCES}]; /* as ObjectData.tile_vary, whose x the draw's ObjectData gives */\n"
+        "};\n"
+    )
+
+
+def _instanced(info: Any) -> None:
+    """The create-info of an instanced variant: the InstanceData block ``inst`` (lib_position.glsl)."""
+    info.define("INSTANCED")
+    info.uniform_buf(INSTANCE_BINDING, "InstanceData", "inst")
+
+
+def pack_instance_data(models: Any, tiles: Any) -> np.ndarray:
+    """Float32 array of the InstanceData uniform buffer of up to INSTANCES objects: ``models`` (k, 4, 4)
+    row-major world matrices, ``tiles`` (k, 4) their ObjectData.tile_vary.  Each packs as
+    pack_object_data packs one object (the same normal matrices), so an object drawn instanced gets the
+    same floats as drawn alone.
+    """
+    m = np.asarray(models, np.float64).reshape(-1, 4, 4)
+    k = len(m)
+    if k > INSTANCES:
+        raise ValueError(f"{k} instances: at most {INSTANCES} per draw")
+    normal = np.tile(np.identity(4), (k, 1, 1))
+    normal[:, :3, :3] = normal_matrices(m[:, :3, :3])
+    data = np.zeros((3, INSTANCES, 16), np.float32)
+    # Column-major, as _mat_cols: the transpose's rows.
+    data[0, :k] = m.astype(np.float32).transpose(0, 2, 1).reshape(k, 16)
+    data[1, :k] = normal.astype(np.float32).transpose(0, 2, 1).reshape(k, 16)
+    out = np.zeros(INSTANCE_DATA_FLOATS, np.float32)
+    out[: 32 * INSTANCES] = data[:2].ravel()
+    out[32 * INSTANCES :].reshape(INSTANCES, 4)[:k] = np.asarray(tiles, np.float32).reshape(k, 4)
+    return out
+
+
 def get_prepass_shader(instanced: bool = False) -> Any:
     """Depth prepass of the hatch pass: the hatch shaders' vertex positions (lib_position.glsl), no colour.
     With the depth buffer already final, the hatch pass shades each pixel's front surface only (early
     depth test), not every surface behind it drawn before it.  ``instanced``: the variant that draws up
-    to INSTANCES objects of one mesh at once, their model matrices in the InstanceData block ``inst``.
+    to INSTANCES objects of one mesh at once, their matrices in the InstanceData block ``inst``.
     """
     sh = _PREPASS_SHADERS.get(instanced)
     if sh is None:
         import gpu
 
         info = gpu.types.GPUShaderCreateInfo()
+        info.typedef_source(_scene_typedef() + _instance_typedef())
         if instanced:
-            info.define("INSTANCED")
-            info.typedef_source(
-                _scene_typedef() + f"\nstruct InstanceData {{\n  mat4 model[{INSTANCES}];\n}};\n"
-            )
-            info.uniform_buf(1, "InstanceData", "inst")
+            _instanced(info)
         else:
-            info.typedef_source(_scene_typedef())
             info.uniform_buf(1, "ObjectData", "obj")
         info.uniform_buf(0, "SceneData", "scene")
         info.vertex_in(0, "VEC3", "pos")
@@ -435,17 +500,18 @@ def get_linear_pass_shader() -> Any:
     return _LINEAR_PASS_SHADER[0]
 
 
-_DEPTH_SHADERS: dict[tuple[bool, bool], Any] = {}
+_DEPTH_SHADERS: dict[tuple[bool, bool, bool], Any] = {}
 
 
-def get_depth_shader(alpha_image: bool = True, opaque: bool = False) -> Any:
+def get_depth_shader(alpha_image: bool = True, opaque: bool = False, instanced: bool = False) -> Any:
     """Shadow-map pass: writes linear depth from the light as colour; cuts what material alpha cuts.
     ``alpha_image``: the variant that reads alpha from an image; without, constant alpha only (the shadow
     pass draws millions of texels: the unused image path there cost a quarter of the demo's frame).
     ``opaque``: the variant of slots that cut nothing (constant alpha 1): without a discard in the shader
-    llvmpipe tests and writes depth before shading.
+    llvmpipe tests and writes depth before shading.  ``instanced`` (opaque only): the variant that draws
+    up to INSTANCES objects of one mesh at once, ``light_model_view`` then the light's view alone.
     """
-    key = (alpha_image and not opaque, opaque)
+    key = (alpha_image and not opaque, opaque, instanced and opaque)
     sh = _DEPTH_SHADERS.get(key)
     if sh is None:
         import gpu
@@ -466,8 +532,12 @@ def get_depth_shader(alpha_image: bool = True, opaque: bool = False) -> Any:
             info.sampler(0, "FLOAT_2D", "alpha_image")
         if opaque:
             info.define("OPAQUE", "1")
+        if key[2]:
+            info.typedef_source(_instance_typedef())
+            _instanced(info)
         info.vertex_source(glsl("depth_vert.glsl"))
         info.fragment_source(glsl("lib_surface.glsl") + "\n" + glsl("depth_frag.glsl"))
         what = "shadow depth" + (" (opaque)" if opaque else "" if key[0] else " (constant alpha)")
+        what = ("instanced " if key[2] else "") + what
         sh = _DEPTH_SHADERS[key] = _compile(info, what)
     return sh

@@ -1,13 +1,15 @@
 """Many objects drawn with what the drawer shares between them never change pixels.
 
 Objects in a row that share a shader and textures bind them once, an object's ObjectData buffer is
-kept from one draw to the next while its packing arguments stay the same, and the depth prepass draws
-the objects of one mesh in instanced calls (an object alone is drawn by itself).  Linked-duplicate
-cubes in a grid (runs of each scheme, some with their own tone curve, each its own tile offset) under
-an orthographic camera, no shadows: each cube's pixels in the frame of all of them must equal its
-pixels in a frame of it alone (drawn with nothing to share); and a frame drawn after some cubes moved
-and one changed its tone, with the buffers of the frame before kept, must equal the same frame drawn
-with nothing kept.
+kept from one draw to the next while its packing arguments stay the same, and objects of one mesh and
+ObjectData (but their matrices and tile offsets) draw in instanced calls, in the depth prepass, the
+hatch pass and the shadow pass (an object alone is drawn by itself).  Linked-duplicate cubes in a grid
+(runs of each scheme, some with their own tone curve, each its own tile offset) under an orthographic
+camera, no shadows: each cube's pixels in the frame of all of them must equal its pixels in a frame of
+it alone (drawn with nothing to share); and a frame drawn after some cubes moved and one changed its
+tone, with the buffers of the frame before kept, must equal the same frame drawn with nothing kept.
+Then the cubes, some mirrored, cast shadows on a floor: the frame drawn instanced must equal the frame
+drawn with every object alone.
 """
 
 from __future__ import annotations
@@ -69,8 +71,26 @@ for ob in cubes[::6]:
 cubes[7].tam_hatching.tone_contrast = 0.4
 kept = frame()
 kept_buffers = len(pipeline._RENDER_DRAWER.object_ubos)
+kept_draws = pipeline._RENDER_DRAWER.hatch_draws
 pipeline._RENDER_DRAWER.clear()
 fresh = frame()
+
+# Shadows on a floor, a third of the cubes mirrored (their own instanced groups: front faces flip).
+scene.tam_hatching.use_shadows = True
+floor = add_plane(size=60.0, location=(0.0, 0.0, -2.0))
+for ob in cubes[1::3]:
+    ob.scale.x = -1.0
+shadowed = frame()
+shadowed_draws = pipeline._RENDER_DRAWER.hatch_draws
+pipeline._RENDER_DRAWER.instancing = False
+pipeline._RENDER_DRAWER.clear()
+shadowed_alone = frame()
+alone_draws = pipeline._RENDER_DRAWER.hatch_draws
+floor_px = np.ones(full.shape[:2], bool)
+for ob in cubes:
+    ob.hide_viewport = True
+floor_only = frame()
+floor_px = np.any(floor_only != paper, axis=-1)
 emit({
     "solo": solo_checks,
     "again_vs_full": int((again != full).any(axis=-1).sum()),
@@ -78,6 +98,11 @@ emit({
     "changed_vs_first": int((kept != full).any(axis=-1).sum()),
     "inked": int(np.any(full != paper, axis=-1).sum()),
     "kept_buffers": kept_buffers,
+    "kept_draws": kept_draws,
+    "shadowed_vs_alone": int((shadowed != shadowed_alone).any(axis=-1).sum()),
+    "shadow_px": int((np.any(shadowed != paper, axis=-1) & floor_px).sum()),
+    "shadowed_draws": shadowed_draws,
+    "alone_draws": alone_draws,
 })
 """
 )
@@ -92,5 +117,12 @@ def test_shared_binds_and_kept_buffers_draw_every_object_as_alone(tmp_path_facto
         assert wrong == 0, f"cube {k}: {wrong} of its {area} pixels differ from the frame of it alone"
     assert r["again_vs_full"] == 0
     assert r["changed_vs_first"] > 100  # the moves and the tone change show
-    assert r["kept_buffers"] == 72  # one per cube, all kept for the next frame
+    # Six groups alike but for their place (3 schemes, with and without their own tone curve), less
+    # cube 7, now alone: an ObjectData buffer and an instance buffer per group, one for cube 7.
+    assert r["kept_draws"] == 7
+    assert r["kept_buffers"] == 13  # all kept for the next frame
     assert r["kept_vs_fresh"] == 0
+    # Mirroring splits each group in two; cube 7 and the floor alone.  Alone: 72 cubes and the floor.
+    assert r["shadowed_draws"] == 14 and r["alone_draws"] == 73
+    assert r["shadow_px"] > 1000  # the floor shows the cubes' shadows
+    assert r["shadowed_vs_alone"] == 0

@@ -141,6 +141,68 @@ def test_scene_and_object_buffer_layout():
     assert np.allclose(obj[84:87], 0.8) and np.allclose(obj[last : last + 4], [0.8, 0.8, 0.8, 0.0])
 
 
+def test_instance_buffer_packs_each_object_as_its_object_buffer():
+    rng = np.random.default_rng(4)
+    models = np.tile(np.identity(4), (5, 1, 1))
+    models[:, :3, :] = rng.normal(size=(5, 3, 4))
+    models[2, :3, :3] = 0.0  # singular: the identity as its normal matrix, as pack_object_data does
+    tiles = rng.random((5, 4))
+    data = shaders.pack_instance_data(models, tiles)
+    assert data.size == shaders.INSTANCE_DATA_FLOATS and data.size * 4 <= 16384  # the least GL promises
+    n = shaders.INSTANCES
+    for k in range(5):
+        one = shaders.pack_object_data(models[k], (1, 0, 0, 1), (1, 1, 0, 0), (1, 0, 0, 0), 0.0, (64,))
+        assert np.array_equal(data[16 * k : 16 * k + 16], one[0:16])  # model
+        assert np.array_equal(data[16 * (n + k) : 16 * (n + k) + 16], one[16:32])  # normal matrix
+        assert np.array_equal(data[32 * n + 4 * k : 32 * n + 4 * k + 4], tiles[k].astype(np.float32))
+    assert not data[16 * 5 : 16 * n].any() and not data[32 * n + 20 :].any()  # unused instances
+    with pytest.raises(ValueError):
+        shaders.pack_instance_data(np.tile(np.identity(4), (n + 1, 1, 1)), np.zeros((n + 1, 4)))
+
+
+def _cube_edges():
+    """The edges of a unit cube as mesh_batches.EdgeData: 12 edges, 6 faces, all creases."""
+    from tam_hatching.render.mesh_batches import EdgeData
+
+    corners = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
+    normals = np.array([[-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0], [0, 0, -1], [0, 0, 1]], np.float32)
+    edges, faces = [], []
+    for a in range(8):
+        for b in range(a + 1, 8):
+            axis = np.nonzero(corners[a] != corners[b])[0]
+            if len(axis) == 1:  # an edge along one axis: between the two faces of the other two
+                others = [i for i in range(3) if i != axis[0]]
+                edges.append((a, b))
+                faces.append([2 * i + int(corners[a][i] > 0) for i in others])
+    return EdgeData(
+        corners.astype(np.float32),
+        np.array(edges, np.int32),
+        np.array(faces, np.int32),
+        np.full(12, np.pi / 2, np.float32),
+        np.zeros(12, bool),
+        normals,
+        (normals * 0.5).astype(np.float32),
+    )
+
+
+def test_lines_of_many_instances_are_each_instance_lines():
+    edges = _cube_edges()
+    rng = np.random.default_rng(2)
+    mats = np.tile(np.identity(4), (7, 1, 1))
+    mats[:, :3, :] = rng.normal(size=(7, 3, 4))
+    eye, view_dir = np.array([0.3, -4.0, 2.0]), np.array([0.0, 0.0, -1.0])
+    for perspective, sil, crease in ((True, True, False), (False, True, False), (True, False, True)):
+        args = (eye, view_dir, perspective, sil, crease, 1.0)
+        each = np.concatenate([edges.select(m, *args) for m in mats])
+        together = edges.select(mats, *args)
+        assert together.shape == each.shape and len(each) > 0
+        assert np.allclose(together, each)
+    # A cube seen with three faces toward the eye: its outline is a hexagon of six edges.
+    assert len(edges.select(np.identity(4), np.array([3.0, 4.0, 5.0]), view_dir, True, True, False, 1.0)) == 6
+    assert len(edges.select(mats[0], eye, view_dir, True, False, True, 1.0)) == 12  # every crease
+    assert len(edges.select(mats[0], eye, view_dir, True, False, True, 2.0)) == 0
+
+
 def test_tone_lut_hits_slice_centres(small_tam):
     vp = pack.volume(small_tam, "full")
     tones = gpu_textures.volume_tones(vp)
