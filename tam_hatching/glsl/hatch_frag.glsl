@@ -230,13 +230,13 @@ vec3 hatch_at(vec2 st, vec2 dx, vec2 dy)
   float k0 = 0.0, k1 = 0.0, w1 = 0.0;
   int pin = 0;
   float hi = level_lod(N_LEVELS - 1);
-  if (obj.octave.x > 0.5 && lod < 0.0) {
+  if (obj.flags.x > 0.5 && lod < 0.0) {
     float o = min(floor(-lod), OCTAVE_MAX); /* k0's level of detail lod + o lies in (-1, 0] */
     k0 = o;
     k1 = o + 1.0;
     w1 = octave_ramp(-(lod + o));
   }
-  else if (obj.octave.x > 0.5 && lod > hi && N_LEVELS > 1) {
+  else if (obj.flags.x > 0.5 && lod > hi && N_LEVELS > 1) {
     float o = min(floor(lod - hi), OCTAVE_MAX); /* k0's lies in [hi, hi + 1) */
     k0 = -o;
     k1 = -o - 1.0;

@@ -68,6 +68,12 @@ float rect_form_factor(vec3 P, vec3 N, vec3 C, vec3 X, vec3 Y)
   return max(f, 0.0) * (0.5 / 3.14159265);
 }
 
+/* Whether light i reaches the object (light linking: scene_tone.light_mask). */
+bool light_reaches(int i)
+{
+  return ((uint(obj.flags.y) >> uint(i)) & 1u) != 0u;
+}
+
 /* Light from all lights, each times its shadow where it has a map.  Simple model: units of "full light" (rgb
  * equal); scene model: what a white Lambertian surface shows, RGB (scene_tone.py). */
 vec3 lights_at(vec3 N, vec3 P)
@@ -106,7 +112,7 @@ vec3 lights_at(vec3 N, vec3 P)
       }
       e = clamp(dot(N, L), 0.0, 1.0) * E;
     }
-    if (e > 0.0) {
+    if (e > 0.0 && light_reaches(i)) {
       acc += e * scene.light_color[i].rgb * light_shadow(i, P, N);
     }
   }

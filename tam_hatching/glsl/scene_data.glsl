@@ -47,6 +47,7 @@ struct ObjectData {
   vec4 slot_add[MAX_SLOTS];   /* rgb: added after the image (a Mix node's constant side) */
   vec4 slot_emission[MAX_SLOTS]; /* rgb: light the slot's material gives off (scene-linear), w: lamp share */
   vec4 tile_vary;             /* x: patches on, yz: the object's tile offset, w: the object's patch seed */
-  vec4 octave;                /* x: infinite zoom on (octaves of the TAM beyond its levels, hatch_frag.glsl) */
+  vec4 flags;                 /* x: infinite zoom on (octaves of the TAM beyond its levels, hatch_frag.glsl),
+                               * y: the lights that reach the object (light linking), bit i for light i */
   vec4 edge_tones[EDGE_VEC4S]; /* per level, the darkness to look it up at where magnified (lib_edge.glsl) */
 };

@@ -93,7 +93,9 @@ class Drawer:
         views = tuple(
             (np.asarray(v.view).tobytes(), np.asarray(v.proj).tobytes(), v.size) for v in atlas.views
         )
-        return (atlas.width, atlas.height, views, tuple(atlas.pixel_rects), tuple(casters))
+        # Shadow linking: which casters each view draws.
+        linked = (tuple(atlas.blockers), tuple(it.name for it in items)) if any(atlas.blockers) else None
+        return (atlas.width, atlas.height, views, tuple(atlas.pixel_rects), tuple(casters), linked)
 
     def draw_shadow_map(self, items: list[DrawItem], atlas: ShadowAtlas) -> tuple[Any, Any]:
         """Draw every view's tile; returns (linear depth texture, its depth buffer).  The drawer that
@@ -115,8 +117,14 @@ class Drawer:
             fb.clear(color=(1.0, 1.0, 1.0, 1.0), depth=1.0)
             gpu.state.depth_test_set("LESS_EQUAL")
             gpu.state.depth_mask_set(True)
-            for view, rect in zip(atlas.views, atlas.pixel_rects, strict=True):
+            blockers = atlas.blockers or [None] * len(atlas.views)
+            for view, rect, links in zip(atlas.views, atlas.pixel_rects, blockers, strict=True):
                 gpu.state.viewport_set(*rect)
+                if links is not None:  # shadow linking: only the light's blockers cast, each alone
+                    for it in items:
+                        if links.admits(it.name):
+                            self._draw_slots(it, None, white, shadow=view)
+                    continue
                 for it in alone:
                     self._draw_slots(it, None, white, shadow=view)
                 if groups:
@@ -411,6 +419,7 @@ class Drawer:
             "tile_vary": it.tile_vary,
             "edge_tones": tex.edge_tones,
             "octaves": self.octaves,
+            "light_mask": it.light_mask,
         }
         return args, kwargs, tex, mod, alpha_images, opaque
 

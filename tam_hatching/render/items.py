@@ -39,6 +39,8 @@ class DrawItem:
     tile_vary: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     shading: Any = None  # ObjectShading (scene tone model); None: Blender's grey 0.8
     slot_surfaces: tuple[surfaces.SlotSurface, ...] = (surfaces.OPAQUE,)  # per material slot
+    name: str = ""  # the object's name_full (light linking)
+    light_mask: int = shaders.ALL_LIGHTS  # the lights that reach it (scene_tone.light_mask)
 
     def draw_ranges(self) -> list[tuple[surfaces.SlotSurface, int, int]]:
         """(surface, first index, index count) of each material slot's triangles."""
@@ -186,6 +188,7 @@ def make_item(
         ),
         shading=shading if shading is not None else object_shading(obj, s),
         slot_surfaces=slots,
+        name=getattr(obj, "original", obj).name_full,
     )
 
 

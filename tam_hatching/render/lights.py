@@ -137,6 +137,8 @@ class ShadowAtlas:
     width: int
     height: int
     data: shaders.ShadowData
+    # Per view, the light's shadow linking (scene_tone.LightLinks; None: every caster).
+    blockers: list[Any] = field(default_factory=list)
 
 
 def plan_atlas(shadows: dict[int, LightShadow], n_lights: int, size: int) -> ShadowAtlas:

@@ -191,6 +191,11 @@ def prepare_lights(
         if it.shading is not None and it.shading.notes:
             notes.extend(n for n in it.shading.notes if n not in notes)
     out = FrameLights(lights, mode=mode, world=world, curve=curve, luma_lut=lut, notes=notes)
+    linked = any(li.receivers is not None for li in lights[: shaders.MAX_LIGHTS])
+    for it in items:
+        it.light_mask = (
+            scene_tone.light_mask(lights[: shaders.MAX_LIGHTS], it.name) if linked else shaders.ALL_LIGHTS
+        )
     casters = [it for it in items if any(sf.shadow for sf in it.slot_surfaces)]
     if s.use_shadows and bounds is not None and casters:
         center = tuple((bounds[0] + bounds[1]) / 2)
@@ -205,6 +210,7 @@ def prepare_lights(
                 lights[i].is_key = True
         if views:
             out.atlas = plan_atlas(views, min(len(lights), shaders.MAX_LIGHTS), int(s.shadow_size))
+            out.atlas.blockers = [lights[i].blockers for i, ls in views.items() for _v in ls.views]
             out.shadow = drawer.draw_shadow_map(casters, out.atlas)
     notes.extend(lights_inside([li for li in lights if not li.is_key], items))
     return out

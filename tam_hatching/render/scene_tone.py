@@ -54,6 +54,34 @@ TONE_MODES = {"SIMPLE": 0.0, "SCENE": 1.0}
 LIGHT_ROWS = 24  # floats per light in the uniform buffer (see pack_lights)
 
 
+@dataclass(frozen=True)
+class LightLinks:
+    """The objects a light reaches (its receiver collection) or that block it (its blocker collection),
+    as Blender's light and shadow linking reads a linking collection: with objects included, those only;
+    the excluded never.  Objects by ``name_full``.
+    """
+
+    include: frozenset[str]
+    exclude: frozenset[str]
+
+    def admits(self, name: str) -> bool:
+        return name not in self.exclude and (not self.include or name in self.include)
+
+
+def linking_of(collection: Any) -> LightLinks | None:
+    """The LightLinks of a linking collection (None: none set, every object admitted).  A child
+    collection's state holds for every object in it.
+    """
+    if collection is None:
+        return None
+    sets: dict[str, set[str]] = {"INCLUDE": set(), "EXCLUDE": set()}
+    for ob, entry in zip(collection.objects, collection.collection_objects, strict=False):
+        sets[entry.light_linking.link_state].add(ob.name_full)
+    for child, entry in zip(collection.children, collection.collection_children, strict=False):
+        sets[entry.light_linking.link_state].update(ob.name_full for ob in child.all_objects)
+    return LightLinks(frozenset(sets["INCLUDE"]), frozenset(sets["EXCLUDE"]))
+
+
 @dataclass
 class SceneLight:
     type: str  # SUN, POINT, SPOT, AREA
@@ -69,6 +97,8 @@ class SceneLight:
     soft_r2: float = 0.0  # scene model, point and spot: radius^2 of the soft falloff
     axis_x: tuple[float, float, float] = (0.0, 0.0, 0.0)  # area: the light's X axis times half its size
     axis_y: tuple[float, float, float] = (0.0, 0.0, 0.0)  # area: Y axis times half its size
+    receivers: LightLinks | None = None  # light linking: the objects it lights (None: all)
+    blockers: LightLinks | None = None  # shadow linking: the objects that cast its shadow (None: all)
 
 
 def normalized_strength(kind: str, energy: float, color: tuple[float, float, float] = (1, 1, 1)) -> float:
@@ -424,6 +454,10 @@ def scene_light_from_object(
         use_shadow=bool(getattr(data, "use_shadow", True)),
         name=obj.name,
     )
+    links = getattr(getattr(obj, "original", obj), "light_linking", None)  # Blender 4.0 and later
+    if links is not None:
+        li.receivers = linking_of(links.receiver_collection)
+        li.blockers = linking_of(links.blocker_collection)
     if kind == "SPOT":
         li.spot_cos, li.spot_inv_blend = spot_params(float(data.spot_size), float(data.spot_blend))
     if mode == "SCENE":
@@ -454,6 +488,15 @@ def scene_light_from_object(
         if li.strength <= 0.0:
             return None
     return li
+
+
+def light_mask(lights: list[SceneLight], name: str) -> int:
+    """Bit i set where ``lights[i]`` reaches the object ``name`` (light linking)."""
+    mask = 0
+    for i, li in enumerate(lights):
+        if li.receivers is None or li.receivers.admits(name):
+            mask |= 1 << i
+    return mask
 
 
 def lights_from_depsgraph(

@@ -24,6 +24,7 @@ GLSL_DIR = Path(__file__).parents[1] / "glsl"
 SCHEMES = ("VOLUME", "THRESHOLD", "BLEND6")
 MAX_LEVELS = 6
 MAX_LIGHTS = 16  # the loop stops at the frame's count; beyond: pipeline.prepare_lights folds them
+ALL_LIGHTS = (1 << MAX_LIGHTS) - 1  # ObjectData's light mask where every light reaches an object
 MAX_SHADOWS = 4  # lights with a shadow map, the strongest (see pipeline.prepare_lights)
 MAX_SHADOW_VIEWS = 6 * MAX_SHADOWS  # a point light's cube map is six views
 MAX_SLOTS = 8  # material slots with their own albedo; later slots use slot 0's
@@ -194,6 +195,7 @@ def pack_object_data(
     tile_vary: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0),
     edge_tones: Any = None,
     octaves: bool = True,
+    light_mask: int = ALL_LIGHTS,
 ) -> np.ndarray:
     """Float32 array of the ObjectData uniform buffer (see scene_data.glsl).
 
@@ -211,6 +213,7 @@ def pack_object_data(
     for darkness 0, 1/32, ... 1 (pack.edge_tones); None, and levels beyond them: the darkness itself.
     ``octaves``: read the TAM at finer or coarser octaves where the footprint leaves its levels' range, so
     strokes keep their width on screen at any distance (False: the levels alone, magnified or minified).
+    ``light_mask``: bit i set where light i reaches the object (light linking; default all).
     """
     m = np.asarray([list(r) for r in model], dtype=np.float64)
     normal = np.identity(4)
@@ -242,6 +245,7 @@ def pack_object_data(
     end = 84 + 12 * MAX_SLOTS
     data[end : end + 4] = tile_vary
     data[end + 4] = 1.0 if octaves else 0.0
+    data[end + 5] = float(light_mask & ALL_LIGHTS)  # exact: a float holds 24 bits
     edge = np.tile(np.linspace(0.0, 1.0, pack.EDGE_SAMPLES, dtype=np.float32), (MAX_LEVELS, 1))
     if edge_tones is not None:
         rows = np.asarray(edge_tones, np.float32).reshape(-1, pack.EDGE_SAMPLES)

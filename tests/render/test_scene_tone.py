@@ -298,6 +298,31 @@ def backface_scene():
     light("SUN", direction=(0.2, 1.0, -0.5), energy=3.0)
 
 
+def linked_scene():
+    """Light and shadow linking: the sun lights the sphere and the floor, not the cube (its receiver
+    collection), and the sphere casts none of its shadow (its blocker collection leaves it out); a point
+    light lights the cube alone."""
+    new_scene("AgX", world=(0.05, 0.05, 0.05))
+    s, f = sphere_on_floor()
+    s.location.x = -1.3
+    bpy.ops.mesh.primitive_cube_add(size=1.4, location=(1.5, 0.6, 0.7))
+    cube = bpy.context.object
+    hatch_finely(cube)
+    sun = light("SUN", direction=(0.6, 0.5, -0.6), energy=4.0)
+    receivers = bpy.data.collections.new("sun receivers")  # included (the default state)
+    receivers.objects.link(s)
+    receivers.objects.link(f)
+    sun.light_linking.receiver_collection = receivers
+    blockers = bpy.data.collections.new("sun blockers")
+    blockers.objects.link(s)
+    blockers.collection_objects[0].light_linking.link_state = "EXCLUDE"
+    sun.light_linking.blocker_collection = blockers
+    point = light("POINT", location=(3.0, -2.5, 2.5), energy=800.0, use_shadow=False)
+    only = bpy.data.collections.new("point receivers")
+    only.objects.link(cube)
+    point.light_linking.receiver_collection = only
+
+
 def exposure_scene(ev):
     new_scene("AgX", exposure=ev, world=(0.05, 0.05, 0.05))
     sphere_on_floor()
@@ -325,6 +350,7 @@ BUILDERS = {
     "glass": lambda: principled_scene(**{"Transmission Weight": 1.0}),
     "saturated": saturated_scene,
     "backface": backface_scene,
+    "linked": linked_scene,
     "exposure_plus1": lambda: exposure_scene(1.0),
     "exposure_minus1": lambda: exposure_scene(-1.0),
 }

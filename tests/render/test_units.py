@@ -108,7 +108,7 @@ def test_scene_and_object_buffer_layout():
     # The edge tones are the last vec4s: a row per level (levels not given: the darkness itself), zeros.
     edge, n = -4 * shaders.EDGE_VEC4S, pack.EDGE_SAMPLES
     assert list(obj[edge - 8 : edge - 4]) == [1.0, 0.25, 0.5, 9.0]  # tile_vary
-    assert list(obj[edge - 4 : edge]) == [1.0, 0.0, 0.0, 0.0]  # octaves on (the default)
+    assert list(obj[edge - 4 : edge]) == [1.0, shaders.ALL_LIGHTS, 0.0, 0.0]  # octaves on, every light
     assert obj[edge : edge + n] == pytest.approx(np.linspace(0.0, 0.5, n))
     assert obj[edge + n : edge + 2 * n] == pytest.approx(np.linspace(0.0, 0.7, n))
     identity = np.tile(np.linspace(0.0, 1.0, n), shaders.MAX_LEVELS)
@@ -201,6 +201,25 @@ def test_lines_of_many_instances_are_each_instance_lines():
     assert len(edges.select(np.identity(4), np.array([3.0, 4.0, 5.0]), view_dir, True, True, False, 1.0)) == 6
     assert len(edges.select(mats[0], eye, view_dir, True, False, True, 1.0)) == 12  # every crease
     assert len(edges.select(mats[0], eye, view_dir, True, False, True, 2.0)) == 0
+
+
+def test_light_linking_reads_included_and_excluded_objects():
+    links = scene_tone.LightLinks
+    assert links(frozenset(), frozenset()).admits("any")  # nothing set: every object
+    only = links(frozenset({"a", "b"}), frozenset())
+    assert only.admits("a") and not only.admits("c")
+    but = links(frozenset(), frozenset({"a"}))
+    assert not but.admits("a") and but.admits("c")
+    both = links(frozenset({"a", "b"}), frozenset({"b"}))  # included less excluded
+    assert both.admits("a") and not both.admits("b") and not both.admits("c")
+    lit = scene_tone.SceneLight("SUN", (0, 0, 0), (0, 0, -1), 1.0)
+    linked = scene_tone.SceneLight("SUN", (0, 0, 0), (0, 0, -1), 1.0, receivers=only)
+    assert scene_tone.light_mask([lit, linked, lit], "a") == 0b111
+    assert scene_tone.light_mask([lit, linked, lit], "c") == 0b101
+    data = shaders.pack_object_data(
+        np.identity(4), (1, 0, 0, 1), (1, 1, 0, 0), (1, 0, 0, 0), 0.0, (64,), light_mask=5
+    )
+    assert data[-4 * shaders.EDGE_VEC4S - 3] == 5.0  # ObjectData.flags.y
 
 
 def test_tone_lut_hits_slice_centres(small_tam):
