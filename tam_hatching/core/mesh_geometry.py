@@ -146,6 +146,69 @@ class Curvature:
     major_angle: np.ndarray  # (V,) float64: the major direction's angle from e1 towards e2 (radians)
 
 
+def split_creases(
+    positions: np.ndarray, triangles: np.ndarray, angle: float, hard: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The mesh cut along its creases: (positions (V', 3), triangles (F, 3), each new vertex's original).
+
+    An edge is a crease where its two faces' normals are more than ``angle`` radians apart and, given
+    ``hard`` ((F, 3) bool: triangle edge k, from corner k to k + 1, may be cut), one of its two triangle
+    edges is hard; an edge of other than two faces is always one. A vertex on creases becomes one vertex
+    per fan of its faces between them (the corners of two faces across a smooth edge stay joined).
+    Triangles keep their order, so anything per triangle corner made on the cut mesh holds for the whole
+    one. Input as ``validate`` takes it.
+    """
+    p, t = validate(positions, triangles)
+    if hard is not None and np.shape(hard) != t.shape:
+        raise ValueError(f"hard must have the triangles' shape {t.shape}, got {np.shape(hard)}")
+    n_f = len(t)
+    fn, _ = face_normals(p, t)
+    # Each triangle's edge k joins corner k to corner k + 1.
+    a, b = t, t[:, [1, 2, 0]]
+    lo, hi = np.minimum(a, b).ravel(), np.maximum(a, b).ravel()
+    key = lo * len(p) + hi
+    order = np.argsort(key, kind="stable")
+    sk = key[order]
+    start = np.concatenate([[True], sk[1:] != sk[:-1]])
+    group = np.cumsum(start) - 1
+    count = np.bincount(group)[group]
+    first = order[np.flatnonzero(start)][group]  # the group's first half-edge, per sorted half-edge
+    # Pairs of half-edges on edges of exactly two faces, the second of each against the first.
+    pair = (count == 2) & ~start
+    h1, h2 = first[pair], order[pair]
+    f1, f2 = h1 // 3, h2 // 3
+    smooth = np.einsum("ij,ij->i", fn[f1], fn[f2]) >= np.cos(angle)
+    if hard is not None:
+        cut = np.asarray(hard, bool).ravel()
+        smooth |= ~(cut[h1] | cut[h2])
+    h1, h2, f1, f2 = h1[smooth], h2[smooth], f1[smooth], f2[smooth]
+    # Join the two faces' corners at each end of a smooth edge: corner (f, k) is 3 f + k.
+    corner_of = np.full((n_f, 3), -1, np.int64)
+    corner_of[:] = np.arange(3 * n_f).reshape(n_f, 3)
+    ends = []
+    for h, f in ((h1, f1), (h2, f2)):
+        k = h % 3
+        ends.append((corner_of[f, k], corner_of[f, (k + 1) % 3], t[f, k]))
+    (c1a, c1b, v1a), (c2a, c2b, _v2a) = ends
+    # The two half-edges run opposite ways on a consistently wound mesh, the same way otherwise.
+    same = v1a == t[f2, h2 % 3]
+    left = np.concatenate([c1a, c1b])
+    right = np.concatenate([np.where(same, c2a, c2b), np.where(same, c2b, c2a)])
+    label = np.arange(3 * n_f)
+    while True:  # connected components of the corners: minimum labels, with pointer jumping
+        m = np.minimum(label[left], label[right])
+        new = label.copy()
+        np.minimum.at(new, left, m)
+        np.minimum.at(new, right, m)
+        new = new[new]
+        if np.array_equal(new, label):
+            break
+        label = new
+    uniq, inverse = np.unique(label, return_inverse=True)
+    original = t.ravel()[uniq]
+    return p[original], inverse.reshape(n_f, 3).astype(np.int64), original
+
+
 @dataclass(frozen=True)
 class MeshGeometry:
     """What the direction field and the lapped patches need of a mesh, computed once.

@@ -107,9 +107,10 @@ def patches(
         float(tiles_per_unit),
         float(angle),
         unwrap.LAPPED_BLEND,
+        unwrap.CREASE_ANGLE,
         bpy.app.version_string,
     )
-    key = lapped_cache.mesh_key((co, corner_vert, loop_start), params)
+    key = lapped_cache.mesh_key((co, corner_vert, loop_start, *unwrap.hard_flags(base)), params)
     values = _MEMORY.get(key)
     if values is not None:
         _MEMORY.move_to_end(key)

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..core.direction_field import direction_field
 from ..core.lapped import lapped_patches
-from ..core.mesh_geometry import MeshGeometry
+from ..core.mesh_geometry import MeshGeometry, split_creases
 from ..core.styles import style_params
 from ..nodes.assets import get_tam_for_object
 from .mesh_batches import LAPPED_ATTRIBUTES
@@ -38,6 +38,10 @@ UV_NAME = "TAM Hatching UV"
 # about 100 s): above this the operator refuses rather than freeze Blender for minutes.
 MAX_LAPPED_TRIANGLES = 300_000
 LAPPED_BLEND = 0.15
+# Patches do not grow across hard edges (of a flat-shaded face, or marked sharp) sharper than this: a patch
+# wrapped over a cube's edge or corner lays its coordinates along paths on two or three faces, and its
+# strokes fan out over each face. Smooth-shaded edges, however sharp, the patches cross (Suzanne's brows).
+CREASE_ANGLE = math.radians(60.0)
 
 
 UNCHANGED = " (nothing was changed)"
@@ -135,9 +139,19 @@ def _split_faces(polygons: np.ndarray, face_patch: np.ndarray) -> int:
     return len(np.unique(polygons[differs]))
 
 
-def base_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def hard_flags(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Per polygon whether it is flat-shaded, per edge whether it is marked sharp (bool arrays)."""
+    flat = np.empty(len(mesh.polygons), bool)
+    mesh.polygons.foreach_get("use_smooth", flat)
+    sharp = np.empty(len(mesh.edges), bool)
+    mesh.edges.foreach_get("use_edge_sharp", sharp)
+    return ~flat, sharp
+
+
+def base_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """What lapped patches are made from, read from a mesh: vertex positions (V, 3) float64, triangles'
-    vertices and loops (T, 3) int64 and each triangle's polygon (T,).
+    vertices and loops (T, 3) int64, each triangle's polygon (T,), and per triangle edge (corner k to
+    k + 1) whether a crease may cut it (T, 3): its polygon is flat-shaded or the edge is marked sharp.
     """
     mesh.calc_loop_triangles()
     n_tri = len(mesh.loop_triangles)
@@ -149,11 +163,26 @@ def base_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarr
     mesh.loop_triangles.foreach_get("loops", tri_loops)
     polygons = np.empty(n_tri, np.int64)
     mesh.loop_triangles.foreach_get("polygon_index", polygons)
-    return co.reshape(-1, 3), tri_verts.reshape(-1, 3), tri_loops.reshape(-1, 3), polygons
+    tri_verts = tri_verts.reshape(-1, 3)
+    flat, sharp = hard_flags(mesh)
+    hard = np.repeat(flat[polygons][:, None], 3, axis=1)
+    if sharp.any():
+        ev = np.empty(len(mesh.edges) * 2, np.int64)
+        mesh.edges.foreach_get("vertices", ev)
+        ev = np.sort(ev.reshape(-1, 2), axis=1)
+        n_v = len(mesh.vertices)
+        edge_key = ev[:, 0] * n_v + ev[:, 1]
+        order = np.argsort(edge_key)
+        a, b = tri_verts, tri_verts[:, [1, 2, 0]]
+        key = np.minimum(a, b) * n_v + np.maximum(a, b)
+        pos = np.minimum(np.searchsorted(edge_key[order], key), len(order) - 1)
+        found = edge_key[order][pos] == key  # not: an n-gon's inner triangulation edges
+        hard |= found & sharp[order][pos]
+    return co.reshape(-1, 3), tri_verts, tri_loops.reshape(-1, 3), polygons, hard
 
 
 def lapped_values(
-    arrays: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    arrays: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     n_loops: int,
     tiles_per_unit: float,
     stroke_angle: float,
@@ -162,8 +191,8 @@ def lapped_values(
     the count of faces wider than a patch (``_split_faces``); ValueError (from the core) where its geometry
     cannot be used.
     """
-    co, tri_verts, tri_loops, polygons = arrays
-    geo = MeshGeometry.of(co, tri_verts)
+    co, tri_verts, tri_loops, polygons, hard = arrays
+    geo = MeshGeometry.of(*split_creases(co, tri_verts, CREASE_ANGLE, hard)[:2])
     field = direction_field(geo)
     # A narrower soft border than the core's default (0.15 of the radius, against 0.3): about as wide as
     # the shader's tile patches blend (TILE_BAND), and half the surface less in two patches' overlap,

@@ -66,3 +66,25 @@ def test_untidy_mesh_gives_finite_output():
     assert (geo.edge_weight >= 0).all()
     # The torus part keeps its curvature despite the clutter.
     assert np.median(np.abs(c.major[:n] * 0.35 - 1)) < 0.05
+
+
+def _cube() -> tuple[np.ndarray, np.ndarray]:
+    corners = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    return corners, np.array([t for q in quads for t in ((q[0], q[1], q[2]), (q[0], q[2], q[3]))])
+
+
+def test_split_creases_cuts_a_cube_into_its_faces_and_keeps_smooth_edges_joined():
+    from tam_hatching.core.mesh_geometry import split_creases
+
+    p, t = _cube()
+    cut_p, cut_t, original = split_creases(p, t, np.radians(60))
+    assert len(cut_p) == 24  # four corners per face
+    assert np.array_equal(cut_p[cut_t], p[t]) and np.array_equal(original[cut_t], t)
+    assert len(split_creases(p, t, np.radians(100))[0]) == 8  # no edge that sharp: nothing cut
+    hard = np.zeros(t.shape, bool)
+    assert len(split_creases(p, t, np.radians(60), hard)[0]) == 8  # creases, but none hard
+    hard[0] = True  # one triangle's edges: the cube's edges among them are cut, its diagonal is smooth
+    assert 8 < len(split_creases(p, t, np.radians(60), hard)[0]) < 24
+    with pytest.raises(ValueError):
+        split_creases(p, t, 1.0, np.zeros((3, 3), bool))

@@ -1,7 +1,8 @@
 """Lapped patches made on render (lapped_on_render.py): a mesh with no UV map and no patches of its own is
 drawn on its first F12 with strokes that follow the form, as Unwrap for Hatching would draw it, its data
 left as it was; a second process reads the patches from the disk cache; a deforming mesh carries them; a
-mesh whose modifiers change its topology keeps the box projection, with a note.
+mesh whose modifiers change its topology keeps the box projection, with a note; patches do not wrap over a
+flat-shaded cube's edges, so each face is hatched with straight strokes.
 """
 
 from __future__ import annotations
@@ -248,3 +249,69 @@ def test_patches_made_on_render_stick_to_a_deforming_mesh(tmp_path, tmp_path_fac
     for motion in ("shape key", "bone"):
         assert residual[f"box {motion}"] > 0.1, motion  # the box projection swims
         assert residual[f"lapped {motion}"] <= 0.02, motion  # made from the base mesh: carried along
+
+
+CUBE = (
+    SCENE_PRELUDE
+    + r"""
+from bpy_extras.object_utils import world_to_camera_view
+from mathutils import Vector
+tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
+setup_render(res=res)
+tam = load_tam(tam_path)
+cam = add_camera(location=(6.0, -6.0, 5.0), rotation=(math.radians(60), 0, math.radians(45)), ortho=4.2)
+aim_sun(add_sun(), (-0.3, 0.6, -0.75))  # the three faces seen, each its own mid tone
+bpy.ops.mesh.primitive_cube_add(size=2.0)
+cube = bpy.context.object
+cube.data.uv_layers.remove(cube.data.uv_layers[0])
+cube.tam_hatching.tam = tam
+cube.tam_hatching.stroke_scale = 2.0
+bpy.context.view_layer.update()
+faces = []  # each face the camera sees, as its corners in pixels (x right, y down)
+for poly in cube.data.polygons:
+    if poly.normal.dot(Vector(cam.location).normalized()) > 0.2:
+        world = [cube.matrix_world @ cube.data.vertices[i].co for i in poly.vertices]
+        pts = [world_to_camera_view(scene, cam, w) for w in world]
+        faces.append([[p.x * res, (1.0 - p.y) * res] for p in pts])
+r = {"faces": faces, "cut": render_png(f"{out}/cut.png")}
+from tam_hatching.render import unwrap
+unwrap.CREASE_ANGLE = math.pi  # the control: patches wrap over the edges, as before they were cut there
+pipeline._RENDER_ARRAYS.clear()  # the frames' arrays keep their patches
+r["wrapped"] = render_png(f"{out}/wrapped.png")
+emit(r)
+"""
+)
+
+
+def _face_coherence(d: np.ndarray, corners: list[list[float]]) -> float:
+    """How parallel the strokes are over a face: the mean resultant length of their doubled angles over
+    the face's hatched pixels, 3 px or more inside its outline (1: all parallel).
+    """
+    from PIL import Image, ImageDraw
+
+    from helpers.form import stroke_angles
+
+    img = Image.new("L", d.shape[::-1], 0)
+    ImageDraw.Draw(img).polygon([tuple(c) for c in corners], fill=1)
+    mask = np.asarray(img, bool)
+    for axis in (0, 1):  # erode by 3 px
+        for k in (-3, 3):
+            mask &= np.roll(mask, k, axis=axis)
+    mask &= hatched(d, 3.0)
+    assert mask.sum() > 500
+    a = np.radians(stroke_angles(d))[mask]
+    return float(np.abs(np.exp(2j * a).mean()))
+
+
+def test_patches_stop_at_a_flat_shaded_cubes_edges(tmp_path, tmp_path_factory, blender_user_dirs):
+    tam = tam_file(tmp_path_factory)
+    env = {"TAM_HATCHING_CACHE": str(tmp_path / "cache")}
+    r = run_bpy(CUBE, args=[str(tam), str(tmp_path), "320"], user_dirs=blender_user_dirs, env=env).result
+    assert len(r["faces"]) == 3
+    cut = [_face_coherence(darkness(r["cut"]), f) for f in r["faces"]]
+    wrapped = [_face_coherence(darkness(r["wrapped"]), f) for f in r["faces"]]
+    print("coherence per face: cut", [round(c, 3) for c in cut], "wrapped", [round(c, 3) for c in wrapped])
+    # Cut at its edges, each face is one straight hatching (0.972 to 0.986); wrapped over them, a patch's
+    # coordinates fan out over a face (0.913 on the worst) and stretch its strokes.
+    assert min(cut) >= 0.95
+    assert min(wrapped) < 0.93
