@@ -320,7 +320,7 @@ class TAM_SceneSettings(bpy.types.PropertyGroup):
         description=(
             "Final renders draw meshes that have no UV map and no lapped patches through lapped patches "
             "made from the base mesh, so strokes follow the form (made once, then cached; the mesh is not "
-            "changed). Off: box projection. The viewport shows box projection until Unwrap for Hatching"
+            "changed; the Rendered viewport and the Solid preview draw the same). Off: box projection"
         ),
     )
     use_solid_preview: BoolProperty(

@@ -231,8 +231,8 @@ def collect_items(
     ``cache`` maps mesh keys (``key_fn(obj, settings)``, default ``mesh_key``: valid within one frame) to
     arrays; the viewport passes a persistent cache with name-based keys and drops entries on updates.
     ``visible(original_object)`` filters objects that are not instances (the viewport's eye toggles).
-    ``lapped_notes``: a final render's list for notes; given, meshes without a UV map or lapped patches get
-    lapped patches made on render (lapped_on_render.py).
+    ``lapped_notes``: a list for notes (final renders and the viewports pass one); given, meshes without a
+    UV map or lapped patches get lapped patches made on render (lapped_on_render.py).
     """
     cache = {} if cache is None else cache
     key_fn = key_fn or mesh_key
@@ -240,6 +240,7 @@ def collect_items(
     with_edges = bool(scene.tam_hatching.use_lines)
     materials = surfaces.SurfaceCache()
     scene_default = cache_call(lambda: scene_default_tam(scene))  # looked up once a frame, when needed
+    viewport = depsgraph.mode == "VIEWPORT"
     items = []
     for inst in depsgraph.object_instances:
         obj = inst.object
@@ -259,7 +260,7 @@ def collect_items(
         if arrays is None or arrays.empty:
             continue
         if lapped_notes is not None:
-            arrays = lapped_on_render.with_patches(obj, scene, s, arrays, lapped_notes)
+            arrays = lapped_on_render.with_patches(obj, scene, s, arrays, lapped_notes, viewport)
         items.append(make_item(obj, inst.matrix_world, arrays, key, scene, shading, slots, scene_default))
     return items
 

@@ -9,6 +9,11 @@ base mesh's content (core/lapped_cache.py, beside the built-in TAMs: TAM_HATCHIN
 farm's processes make them once. Where the evaluated mesh's topology differs from the base mesh (a
 Subdivision Surface, a Remesh, geometry nodes) the per-corner values cannot be carried over, and a mesh
 over MAX_TRIANGLES would hold the first frame for long: both keep the box projection, with a note.
+
+The Rendered viewport and the Solid preview draw the same patches, from the same caches: missing ones are
+made on the cache refresh that first needs them (never in a draw callback), so only the first refresh
+after loading or changing such a mesh's base data waits for them, once (about 1 s at 60k triangles); a
+move, a redraw or a deforming edit finds them in memory.  Their notes go to the console, once.
 """
 
 from __future__ import annotations
@@ -30,6 +35,8 @@ from .mesh_batches import LAPPED_ATTRIBUTES, MeshArrays
 MAX_TRIANGLES = 100_000  # about 3 s on a 2-core machine, once (then cached)
 _KEEP_IN_MEMORY = 16  # meshes' patches kept in memory
 _MEMORY: OrderedDict[str, np.ndarray] = OrderedDict()
+# The last patches of each object, for a viewport while the base mesh is being sculpted or painted.
+_LAST: OrderedDict[str, np.ndarray] = OrderedDict()
 
 
 def _folder() -> Path | None:
@@ -69,12 +76,21 @@ def same_topology(evaluated: Any, base: Any, base_faces: tuple[np.ndarray, np.nd
     return all(np.array_equal(a, b) for a, b in zip(_faces(evaluated), theirs, strict=True))
 
 
+def _keep(kept: OrderedDict[str, np.ndarray], key: str, values: np.ndarray) -> None:
+    kept[key] = values
+    kept.move_to_end(key)
+    while len(kept) > _KEEP_IN_MEMORY:
+        kept.popitem(last=False)
+
+
 def patches(
-    obj: Any, base_obj: Any, tiles_per_unit: float, angle: float, notes: list[str]
+    obj: Any, base_obj: Any, tiles_per_unit: float, angle: float, notes: list[str], remake: bool = True
 ) -> np.ndarray | None:
     """The LAPPED_ATTRIBUTES values (slots, corners, 3) for an evaluated mesh object from its base mesh
     (``base_obj``'s data), at ``tiles_per_unit`` and the TAM's stroke ``angle``: from memory, the disk
-    cache, else made (and cached). None (a note said why) keeps the box projection.
+    cache, else made (and cached). None (a note said why) keeps the box projection.  ``remake`` False
+    (a viewport, the object in sculpt or paint mode: every stroke changes the base mesh) makes none: the
+    object's last patches stand in while the face corners are the same, else the box projection.
     """
     base = base_obj.data
     name = base_obj.name
@@ -112,11 +128,15 @@ def patches(
     key = lapped_cache.mesh_key((co, corner_vert, loop_start), params)
     values = _MEMORY.get(key)
     if values is not None:
-        _MEMORY.move_to_end(key)
+        _keep(_MEMORY, key, values)
+        _keep(_LAST, name, values)
         return values
     shape = (len(LAPPED_ATTRIBUTES), n_loops, 3)
     folder = _folder()
     values = lapped_cache.load(folder, key, shape) if folder is not None else None
+    if values is None and not remake:
+        last = _LAST.get(name)
+        return last if last is not None and last.shape == shape else None
     if values is None:
         t0 = time.perf_counter()
         try:
@@ -135,15 +155,17 @@ def patches(
             f"{time.perf_counter() - t0:.1f} s{wide}, {where}",
             flush=True,
         )
-    _MEMORY[key] = values
-    while len(_MEMORY) > _KEEP_IN_MEMORY:
-        _MEMORY.popitem(last=False)
+    _keep(_MEMORY, key, values)
+    _keep(_LAST, name, values)
     return values
 
 
-def with_patches(obj: Any, scene: Any, settings: Any, arrays: MeshArrays, notes: list[str]) -> MeshArrays:
+def with_patches(
+    obj: Any, scene: Any, settings: Any, arrays: MeshArrays, notes: list[str], viewport: bool = False
+) -> MeshArrays:
     """``arrays`` drawn through lapped patches made on render where the object wants them (a mesh without
     a UV map or patches, the scene's Lapped Patches on Render on), else ``arrays`` as they are.
+    ``viewport``: made for a viewport, which makes none while the object is sculpted or painted.
     """
     if arrays.has_uv or arrays.lapped is not None or obj.type != "MESH" or obj.data is None:
         return arrays
@@ -156,10 +178,23 @@ def with_patches(obj: Any, scene: Any, settings: Any, arrays: MeshArrays, notes:
     if memo is not None and memo[0] == wanted:
         out: MeshArrays = memo[1]
         return out
-    values = patches(obj, base_obj, *wanted, notes)
+    remake = not viewport or getattr(base_obj, "mode", "OBJECT") in ("OBJECT", "EDIT")
+    values = patches(obj, base_obj, *wanted, notes, remake)
     out = arrays if values is None else dataclasses.replace(arrays, lapped=values)
-    arrays._with_patches = (wanted, out)  # type: ignore[attr-defined]
+    if remake:  # else stand-ins: looked up again on the next update (leaving the mode is one)
+        arrays._with_patches = (wanted, out)  # type: ignore[attr-defined]
     return out
+
+
+_SAID: set[str] = set()
+
+
+def say_once(notes: list[str]) -> None:
+    """Print the viewport's notes, each once per process (F12 reports them; a redraw has no report)."""
+    for note in notes:
+        if note not in _SAID:
+            _SAID.add(note)
+            print(f"TAM Hatching: {note}", flush=True)
 
 
 def applies(obj: Any, scene: Any) -> bool:

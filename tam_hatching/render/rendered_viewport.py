@@ -19,7 +19,7 @@ from typing import Any
 
 from mathutils import Vector
 
-from . import color_management, gpu_textures, shaders
+from . import color_management, gpu_textures, lapped_on_render, shaders
 from . import pipeline as eng
 
 
@@ -88,7 +88,12 @@ def update_state(state: ViewState, depsgraph: Any, first: bool = False, space: A
         def visible(obj: Any) -> bool:
             return obj.visible_get(view_layer=view_layer, viewport=space)
 
-    state.items = eng.collect_items(depsgraph, state.arrays, key_fn=view_key, visible=visible)
+    # Patches made on render as F12 draws them: made here, on the update that first needs them.
+    notes: list[str] = []
+    state.items = eng.collect_items(
+        depsgraph, state.arrays, key_fn=view_key, visible=visible, lapped_notes=notes
+    )
+    lapped_on_render.say_once(notes)
     live = {it.key for it in state.items}
     for key in [k for k in state.arrays if k not in live]:
         del state.arrays[key]

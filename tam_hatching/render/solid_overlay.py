@@ -33,7 +33,7 @@ from mathutils import Matrix, Vector
 
 from ..nodes import assets as tam_assets
 from ..nodes.assets import get_tam_for_object
-from . import color_management, mesh_batches, surfaces
+from . import color_management, lapped_on_render, mesh_batches, surfaces
 from . import pipeline as eng
 from . import rendered_viewport as viewport
 
@@ -123,6 +123,7 @@ def collect(depsgraph: Any, arrays: dict) -> tuple[list[eng.DrawItem], list[Any]
     s = scene.tam_hatching
     with_edges, shadows = bool(s.use_lines), bool(s.use_shadows)
     drawn, owners, casters = [], [], []
+    notes: list[str] = []
     materials = surfaces.SurfaceCache()
     for inst in depsgraph.object_instances:
         obj = inst.object
@@ -144,12 +145,15 @@ def collect(depsgraph: Any, arrays: dict) -> tuple[list[eng.DrawItem], list[Any]
         if cached is None or cached.empty:
             continue
         if own:
+            # As F12 draws it: lapped patches made on render (made here, outside any draw, when missing).
+            cached = lapped_on_render.with_patches(obj, scene, settings, cached, notes, viewport=True)
             item = eng.make_item(obj, inst.matrix_world, cached, key, scene, shading, slots)
             drawn.append(item)
             owners.append(None if inst.is_instance else obj.original)
             casters.append(item)
         else:
             casters.append(_caster(key, cached, inst.matrix_world, slots))
+    lapped_on_render.say_once(notes)
     return drawn, owners, casters
 
 

@@ -69,7 +69,6 @@ class TAM_PT_object(_ObjectPanel, bpy.types.Panel):
                 col.label(text="Lapped patches (Unwrap for Hatching): UV maps unused", icon="INFO")
             elif layer is None and lapped_on_render.applies(context.object, context.scene):
                 col.label(text="No UV map: lapped patches made on render", icon="INFO")
-                col.label(text="(the viewport: box projection)", icon="BLANK1")
             elif layer is None:
                 col.label(text="No UV map: box projection from object coordinates", icon="INFO")
             elif settings.uv_map and layer.name != settings.uv_map:
