@@ -8,6 +8,11 @@ one (``CREATED_KEY``), which Remove takes away again.
 
 One group per TAM ("TAM Hatching <TAM name>"), shared by all materials drawn with it; the objects' UV
 density (``eevee_group.DENSITY_PROP``) is an object custom property the group reads.
+
+A mesh with neither a UV map nor lapped patches, which the engine draws through patches made on render
+(render/lapped_on_render.py, never written to the mesh), gets those same patches written to it as the
+``TAM_lapped_*`` attributes the group reads (its UV maps, none, untouched; ``PATCHES_KEY``), so EEVEE draws
+the strokes F12 draws; Remove takes them away again.
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ import numpy as np
 from .. import compat
 from ..core import pack, pack_cache
 from ..core.tam import Tam
+from ..render import lapped_on_render, unwrap
 from ..render.default_tams import scene_default_tam
 from ..render.items import tile_vary
 from . import assets, eevee_group, tam_images, view_curve
@@ -31,6 +37,7 @@ COORD_KEY = "tam_hatching_coords"  # on the group node: name of the coordinate n
 HAD_SOURCE_KEY = "tam_hatching_had_source"  # on a group: made from a carrier (deleted if SOURCE_KEY is None)
 NAME_KEY = "tam_hatching_source_name"  # on a group: the TAM's name when it was made
 CREATED_KEY = "tam_hatching_created"  # on a material: made by Hatch Materials for an object without one
+PATCHES_KEY = unwrap.WRITTEN_FOR_EEVEE  # on a mesh: lapped patches Hatch Materials wrote
 NODE_NAME = "TAM Hatching"
 
 
@@ -41,6 +48,8 @@ class Outcome:
     changed: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
     created: list[str] = field(default_factory=list)
+    patched: list[str] = field(default_factory=list)  # meshes given the patches made on render
+    notes: list[str] = field(default_factory=list)  # why a mesh without a UV map got none
 
 
 # --- TAMs and groups ------------------------------------------------------------------------------------
@@ -337,6 +346,7 @@ def hatch_objects(objects: list[Any], scene: Any) -> Outcome:
             continue
         tam, carrier, name, key = _tam_for(obj, scene)
         group = ensure_group(tam, carrier, name, key, scene)
+        write_patches(obj, scene, res)
         store_density(obj)
         store_tile_offset(obj)
         has_uv = bool(obj.data.uv_layers)
@@ -372,6 +382,38 @@ def hatch_objects(objects: list[Any], scene: Any) -> Outcome:
     return res
 
 
+def write_patches(obj: Any, scene: Any, res: Outcome) -> None:
+    """Write the lapped patches the engine makes on render to a mesh that would get them there (no UV map,
+    no patches, the scene's Lapped Patches on Render on): the same values, from the same caches.  Made from
+    the base mesh, whose modifiers then carry them (a Subdivision Surface too, where F12 drew the box
+    projection before: both engines now draw these patches).
+    """
+    mesh = obj.data
+    if not lapped_on_render.applies(obj, scene) or mesh.library is not None or len(mesh.polygons) == 0:
+        return
+    n_tri = len(mesh.loops) - 2 * len(mesh.polygons)
+    if n_tri > lapped_on_render.MAX_TRIANGLES:
+        res.notes.append(
+            f"'{obj.name}' has no UV map and {n_tri} triangles, more than the "
+            f"{lapped_on_render.MAX_TRIANGLES} lapped patches are made for on render: EEVEE draws Generated "
+            f"coordinates (Unwrap for Hatching makes them, up to {unwrap.MAX_LAPPED_TRIANGLES})"
+        )
+        return
+    if obj.mode == "EDIT":  # the mesh's data is stale until Edit Mode ends, and would be written over
+        res.notes.append(
+            f"'{obj.name}' is in Edit Mode: no lapped patches written (EEVEE: Generated coordinates)"
+        )
+        return
+    wanted = (float(obj.tam_hatching.stroke_scale), unwrap.stroke_angle(obj, scene))
+    # The base mesh stands for the evaluated one too: no topology to compare, modifiers carry attributes.
+    values = lapped_on_render.patches(obj, obj, *wanted, res.notes)
+    if values is None:
+        return
+    unwrap.write_lapped(mesh, values)
+    mesh[PATCHES_KEY] = True
+    res.patched.append(mesh.name)
+
+
 def unhatch_objects(objects: list[Any]) -> Outcome:
     res = Outcome()
     for obj in objects:
@@ -393,6 +435,10 @@ def unhatch_objects(objects: list[Any]) -> Outcome:
         for prop in (eevee_group.DENSITY_PROP, eevee_group.TILE_PROP):
             if prop in obj and obj.library is None:
                 del obj[prop]
+        mesh = obj.data
+        if mesh is not None and mesh.library is None and mesh.get(PATCHES_KEY):
+            unwrap.remove_lapped(mesh)  # the patches Hatch Materials wrote: F12 makes them on render again
+            mesh.update()
     return res
 
 

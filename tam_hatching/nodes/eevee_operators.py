@@ -27,7 +27,8 @@ class TAM_OT_hatch_materials(bpy.types.Operator):
     bl_label = "Hatch Materials (EEVEE)"
     bl_description = (
         "Insert the TAM Hatching node group between each material's surface shader and its "
-        "Material Output, on the selected objects (objects without a material get one)"
+        "Material Output, on the selected objects (objects without a material get one; meshes without a "
+        "UV map get the lapped patches F12 makes on render)"
     )
     bl_options = {"REGISTER", "UNDO"}
 
@@ -48,9 +49,19 @@ class TAM_OT_hatch_materials(bpy.types.Operator):
             why = f" ({res.skipped[0]})" if res.skipped else ""
             _report(self, "ERROR", "no material could be hatched" + why)
             return {"CANCELLED"}
+        for note in res.notes:
+            _report(self, "WARNING", note)
         note = eevee_materials.samples_note(context.scene)
         if note:
             _report(self, "WARNING", note)
+        if res.patched:
+            _report(
+                self,
+                "INFO",
+                f"no UV map: wrote the lapped patches F12 draws to {', '.join(res.patched[:4])}"
+                + (" ..." if len(res.patched) > 4 else "")
+                + " (attributes TAM_lapped_0..2; Remove Hatching takes them away)",
+            )
         _report(self, "INFO", _summary("hatched", res))
         return {"FINISHED"}
 

@@ -189,7 +189,14 @@ def lapped_arrays(mesh: Any, tiles_per_unit: float, stroke_angle: float) -> tupl
     return lapped_values(base_arrays(mesh), len(mesh.loops), tiles_per_unit, stroke_angle)
 
 
-def _write_lapped(mesh: Any, values: np.ndarray) -> None:
+# On a mesh: its lapped patches were written by Hatch Materials (EEVEE), which Remove Hatching takes away;
+# patches of the operator's own, written over them, or removed, drop the mark.
+WRITTEN_FOR_EEVEE = "tam_hatching_lapped_for_eevee"
+
+
+def write_lapped(mesh: Any, values: np.ndarray) -> None:
+    if WRITTEN_FOR_EEVEE in mesh:
+        del mesh[WRITTEN_FOR_EEVEE]
     for name, v in zip(LAPPED_ATTRIBUTES, values, strict=True):
         attr = mesh.attributes.get(name)
         if attr is not None and (attr.domain != "CORNER" or attr.data_type != "FLOAT_VECTOR"):
@@ -202,6 +209,8 @@ def _write_lapped(mesh: Any, values: np.ndarray) -> None:
 
 
 def remove_lapped(mesh: Any) -> None:
+    if WRITTEN_FOR_EEVEE in mesh:
+        del mesh[WRITTEN_FOR_EEVEE]
     for name in LAPPED_ATTRIBUTES:
         attr = mesh.attributes.get(name)
         if attr is not None:
@@ -229,7 +238,7 @@ def unwrap_lapped(context: Any, objects: list[Any]) -> LappedSummary:
             raise UnwrapError(f"'{obj.name}': {exc}{UNCHANGED}") from exc
         results.append((mesh, values, patches, split))
     for mesh, values, _, _ in results:
-        _write_lapped(mesh, values)
+        write_lapped(mesh, values)
     return LappedSummary(
         len(results),
         sum(len(r[0].loop_triangles) for r in results),

@@ -138,3 +138,112 @@ def test_eevee_group_follows_lapped_patches(tmp_path, tmp_path_factory, blender_
     # patches and without), and against the engine, 0.03 (0.015; without the patch path 0.036).
     assert figures["lapped"]["tone vs plain"] <= 0.04
     assert figures["lapped"]["tone vs engine"] <= 0.03
+
+
+MADE_ON_RENDER = (
+    SCENE_PRELUDE
+    + r"""
+from tam_hatching import jobs
+from tam_hatching.nodes import eevee_group
+from tam_hatching.render import mesh_batches
+tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+setup_render(res=res, tone_from="SCENE")
+scene.render.film_transparent = True
+tam = load_tam(tam_path)
+ORTHO = 3.0
+cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
+add_sun(theta=math.radians(50), phi=math.radians(30), energy=2.0)
+"""
+    + form.PRINCIPAL_DIRECTIONS
+    + r"""
+bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
+torus = bpy.context.object
+bpy.ops.object.shade_smooth()
+torus.data.uv_layers.remove(torus.data.uv_layers[0])
+torus.tam_hatching.tam = tam
+torus.tam_hatching.stroke_scale = 4.0
+torus.tam_hatching.tile_variation = False
+m = bpy.data.materials.new("white")
+compat.use_node_tree(m)
+bsdf = m.node_tree.nodes["Principled BSDF"]
+bsdf.inputs["Base Color"].default_value = (0.8, 0.8, 0.8, 1.0)
+bsdf.inputs["Roughness"].default_value = 1.0
+torus.data.materials.append(m)
+
+
+def state(mesh):
+    return [mesh_batches.geometry_key(mesh), len(mesh.uv_layers), sorted(a.name for a in mesh.attributes),
+            sorted(mesh.keys())]
+
+
+def hatch(name):
+    del jobs.REPORTS[:]
+    r = sorted(bpy.ops.tam.hatch_materials())
+    reports = list(jobs.REPORTS)
+    result[name + " lapped"] = mesh_batches.has_lapped(torus.data)
+    result[name + " uv maps"] = len(torus.data.uv_layers)
+    result[name] = render_png(f"{out}/{name}.png")
+    result[name + " reports"] = [m for _, m in reports]
+    return r
+
+
+result = {"directions": principal_directions(torus, step).tolist()}
+bpy.ops.object.select_all(action="DESELECT")
+torus.select_set(True)
+bpy.context.view_layer.objects.active = torus
+before = state(torus.data)
+result["engine"] = render_png(f"{out}/engine.png")  # patches made on render, not written
+scene.render.engine = eevee_group.EEVEE_ENGINE
+scene.eevee.taa_render_samples = 1
+# The control: Lapped Patches on Render off, so the engine draws the box projection and nothing is written.
+scene.tam_hatching.lapped_on_render = False
+hatch("setting off")
+bpy.ops.tam.remove_hatching()
+scene.tam_hatching.lapped_on_render = True
+bpy.ops.ed.undo_push(message="before hatching")
+hatch("written")
+bpy.ops.ed.undo_push(message="Hatch Materials (EEVEE)")
+bpy.ops.tam.remove_hatching()
+bpy.ops.ed.undo_push(message="Remove Hatching")
+result["removed"] = state(torus.data) == before
+bpy.ops.ed.undo()  # back to hatched: the patches are there again
+result["undo remove"] = mesh_batches.has_lapped(bpy.data.objects["Torus"].data)
+bpy.ops.ed.undo()  # back to before: no patches
+result["undo hatch"] = state(bpy.data.objects["Torus"].data) == before
+emit(result)
+"""
+)
+
+
+@pytest.mark.slow
+def test_hatch_materials_writes_the_patches_made_on_render(tmp_path, tmp_path_factory, blender_user_dirs):
+    tam = tam_file(tmp_path_factory)
+    args = [str(tam), str(tmp_path), str(RES), str(STEP)]
+    env = {"TAM_HATCHING_CACHE": str(tmp_path / "cache")}
+    run = run_bpy(MADE_ON_RENDER, args=args, user_dirs=blender_user_dirs, env=env)
+    r = run.result
+    directions = np.array(r["directions"])
+    inside = form.interior(np.isfinite(directions[0]))
+    angles = {}
+    for name in ("engine", "written", "setting off"):
+        d = darkness(r[name])
+        mask = inside & form.grid(form.hatched(d), STEP, inside.shape)
+        angles[name] = float(np.median(form.angle_error(d, directions, mask, STEP)))
+    surface = read_png(r["engine"])[..., 3] == 255
+    correlation = {
+        name: stroke_correlation(r[name], r["engine"], surface) for name in ("written", "setting off")
+    }
+    print({k: round(v, 2) for k, v in angles.items()}, {k: round(v, 3) for k, v in correlation.items()})
+    print(r["written reports"])
+    # Written as F12 draws them (taken from the patches the render made: made once in the process).
+    assert r["written lapped"] and r["written uv maps"] == 0
+    assert run.stdout.count("lapped patches for 'Torus' on render") == 1
+    assert any("wrote the lapped patches F12 draws to Torus" in m for m in r["written reports"])
+    # EEVEE's strokes follow the form as the engine's, the same strokes (test above: 8.1 against 7.1
+    # degrees, correlation 0.71); the control, nothing written, draws Generated coordinates (24.0).
+    assert angles["written"] <= 12.0 and abs(angles["written"] - angles["engine"]) <= 4.0
+    assert correlation["written"] >= 0.5
+    assert not r["setting off lapped"] and angles["setting off"] > 20.0 and correlation["setting off"] <= 0.2
+    assert not any("wrote the lapped patches" in m for m in r["setting off reports"])
+    # Remove Hatching takes them away: the mesh as it was, byte for byte; undo steps back and forth.
+    assert r["removed"] and r["undo remove"] and r["undo hatch"]
