@@ -10,10 +10,10 @@ farm's processes make them once. Where the evaluated mesh's topology differs fro
 Subdivision Surface, a Remesh, geometry nodes) the per-corner values cannot be carried over, and a mesh
 over MAX_TRIANGLES would hold the first frame for long: both keep the box projection, with a note.
 
-The Rendered viewport and the Solid preview draw the same patches, from the same caches: missing ones are
-made on the cache refresh that first needs them (never in a draw callback), so only the first refresh
-after loading or changing such a mesh's base data waits for them, once (about 1 s at 60k triangles); a
-move, a redraw or a deforming edit finds them in memory.  Their notes go to the console, once.
+The Rendered viewport and the Solid preview draw the same patches, from the same caches: a mesh's first
+ones are made by the viewport update that first needs them (it waits once, about 1 s at 60k triangles);
+after a change, its last ones stand in until the changes settle (``DEFER``).  Their notes go to the
+console, once.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from collections import OrderedDict
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -84,25 +85,32 @@ def _keep(kept: OrderedDict[str, np.ndarray], key: str, values: np.ndarray) -> N
 
 
 def patches(
-    obj: Any, base_obj: Any, tiles_per_unit: float, angle: float, notes: list[str], remake: bool = True
+    obj: Any, base_obj: Any, tiles_per_unit: float, angle: float, notes: list[str]
 ) -> np.ndarray | None:
     """The LAPPED_ATTRIBUTES values (slots, corners, 3) for an evaluated mesh object from its base mesh
     (``base_obj``'s data), at ``tiles_per_unit`` and the TAM's stroke ``angle``: from memory, the disk
-    cache, else made (and cached). None (a note said why) keeps the box projection.  ``remake`` False
-    (a viewport, the object in sculpt or paint mode: every stroke changes the base mesh) makes none: the
-    object's last patches stand in while the face corners are the same, else the box projection.
+    cache, else made (and cached). None (a note said why) keeps the box projection.
+    """
+    return _lookup(obj, base_obj, tiles_per_unit, angle, notes, True)[0]
+
+
+def _lookup(
+    obj: Any, base_obj: Any, tiles_per_unit: float, angle: float, notes: list[str], remake: bool
+) -> tuple[np.ndarray | None, bool]:
+    """``patches`` and whether they stand in: with ``remake`` False, patches that are neither in memory
+    nor on disk are not made, and the object's last ones stand in where its face corners are the same.
     """
     base = base_obj.data
     name = base_obj.name
     if base is None or not hasattr(base, "loops"):
-        return None
+        return None, False
     corner_vert, loop_start = faces = _faces(base)
     if not same_topology(obj.data, base, faces):
         notes.append(
             f"'{name}' has no UV map and modifiers that change its topology: box projection (Unwrap for "
             "Hatching puts lapped patches on the base mesh, which such modifiers carry)"
         )
-        return None
+        return None, False
     n_loops = len(base.loops)
     n_tri = n_loops - 2 * len(loop_start)  # a face of k corners makes k - 2 triangles
     if n_tri > MAX_TRIANGLES:
@@ -111,9 +119,9 @@ def patches(
             "are made for on render: box projection (Unwrap for Hatching makes them, up to "
             f"{unwrap.MAX_LAPPED_TRIANGLES})"
         )
-        return None
+        return None, False
     if n_tri == 0:
-        return None
+        return None, False
     # Keyed by what the patches are made from, read the cheap way (every frame of an animation looks its
     # mesh up): positions and faces; triangles follow from them (for one Blender version).
     co = np.empty(len(base.vertices) * 3, np.float32)
@@ -130,13 +138,15 @@ def patches(
     if values is not None:
         _keep(_MEMORY, key, values)
         _keep(_LAST, name, values)
-        return values
+        return values, False
     shape = (len(LAPPED_ATTRIBUTES), n_loops, 3)
     folder = _folder()
     values = lapped_cache.load(folder, key, shape) if folder is not None else None
     if values is None and not remake:
         last = _LAST.get(name)
-        return last if last is not None and last.shape == shape else None
+        if last is not None and last.shape == shape:
+            return last, True
+        # Nothing to stand in: made now, once.
     if values is None:
         t0 = time.perf_counter()
         try:
@@ -146,7 +156,7 @@ def patches(
             notes.append(
                 f"'{name}' has no UV map and lapped patches cannot be made for it ({exc}): box projection"
             )
-            return None
+            return None, False
         path = lapped_cache.save(folder, key, values) if folder is not None else None
         where = f"cached in {path}" if path is not None else "not cached (the cache folder cannot be written)"
         wide = f"; {split} faces wider than a patch" if split else ""
@@ -157,7 +167,7 @@ def patches(
         )
     _keep(_MEMORY, key, values)
     _keep(_LAST, name, values)
-    return values
+    return values, False
 
 
 def with_patches(
@@ -165,7 +175,8 @@ def with_patches(
 ) -> MeshArrays:
     """``arrays`` drawn through lapped patches made on render where the object wants them (a mesh without
     a UV map or patches, the scene's Lapped Patches on Render on), else ``arrays`` as they are.
-    ``viewport``: made for a viewport, which makes none while the object is sculpted or painted.
+    ``viewport``: for a viewport, where a mesh's last patches stand in for missing ones until its changes
+    settle (``_wait``), and for as long as it is sculpted or painted (every stroke changes the base mesh).
     """
     if arrays.has_uv or arrays.lapped is not None or obj.type != "MESH" or obj.data is None:
         return arrays
@@ -178,12 +189,56 @@ def with_patches(
     if memo is not None and memo[0] == wanted:
         out: MeshArrays = memo[1]
         return out
-    remake = not viewport or getattr(base_obj, "mode", "OBJECT") in ("OBJECT", "EDIT")
-    values = patches(obj, base_obj, *wanted, notes, remake)
+    name = base_obj.name
+    sculpted = getattr(base_obj, "mode", "OBJECT") not in ("OBJECT", "EDIT")
+    remake = not viewport or (not sculpted and (name in _DUE or not DEFER))
+    values, stand_in = _lookup(obj, base_obj, *wanted, notes, remake)
     out = arrays if values is None else dataclasses.replace(arrays, lapped=values)
-    if remake:  # else stand-ins: looked up again on the next update (leaving the mode is one)
+    if stand_in:  # not kept: looked up again on the next update (once the changes settle, or the mode ends)
+        if not sculpted:
+            _wait(name)
+    else:
+        _DUE.discard(name)
         arrays._with_patches = (wanted, out)  # type: ignore[attr-defined]
     return out
+
+
+# In the app a viewport lets the last patches of a mesh stand in for missing ones while it changes (a
+# stroke scale dragged, a mesh edited), so that it does not wait for patches at every step; SETTLE_S
+# after the last step the timer makes the meshes due and asks the viewports to update (ON_SETTLED), which
+# makes their patches, once.  Headless (no event loop, so no timers) they are made at once.
+DEFER = not bpy.app.background
+SETTLE_S = 0.5
+ON_SETTLED: list[Callable[[], None]] = []  # the viewports' requests for an update
+_WAITING: set[str] = set()
+_DUE: set[str] = set()
+settled_count = 0  # how often meshes became due: a viewport that drew stand-ins updates when it grows
+
+
+def _wait(name: str) -> None:
+    _WAITING.add(name)
+    if bpy.app.timers.is_registered(settle):
+        bpy.app.timers.unregister(settle)  # a later change: wait from it
+    bpy.app.timers.register(settle, first_interval=SETTLE_S)
+
+
+def settle() -> None:
+    """The waiting meshes are due: the next viewport update makes their patches (the timer's call)."""
+    global settled_count
+    _DUE.update(_WAITING)
+    _WAITING.clear()
+    settled_count += 1
+    for request in ON_SETTLED:
+        request()
+
+
+def reset() -> None:
+    """Unregistering or another file: no timer left behind, no stand-ins from other meshes of that name."""
+    if bpy.app.timers.is_registered(settle):
+        bpy.app.timers.unregister(settle)
+    _WAITING.clear()
+    _DUE.clear()
+    _LAST.clear()
 
 
 _SAID: set[str] = set()

@@ -45,6 +45,7 @@ class ViewState:
     shown: Any = None  # display values, drawn as F12 draws them
     quad: Any = None  # the full-frame pass's batch
     updates: int = 0
+    settled: int = 0  # lapped_on_render.settled_count at the last update: stand-ins drawn before it grows
 
     def invalidate(self, names: set[str]) -> None:
         for key in [k for k in self.arrays if k[0] in names or k[1] in names]:
@@ -94,6 +95,7 @@ def update_state(state: ViewState, depsgraph: Any, first: bool = False, space: A
         depsgraph, state.arrays, key_fn=view_key, visible=visible, lapped_notes=notes
     )
     lapped_on_render.say_once(notes)
+    state.settled = lapped_on_render.settled_count
     live = {it.key for it in state.items}
     for key in [k for k in state.arrays if k not in live]:
         del state.arrays[key]
@@ -192,8 +194,9 @@ def view_draw(engine: Any, context: Any, depsgraph: Any) -> None:
     from gpu_extras.presets import draw_texture_2d
 
     state = _state(engine)
-    if state.updates == 0:
-        update_state(state, depsgraph, first=True, space=getattr(context, "space_data", None))
+    if state.updates == 0 or state.settled != lapped_on_render.settled_count:
+        # The first draw, or lapped patches stood in and are due now (lapped_on_render.settle).
+        update_state(state, depsgraph, first=state.updates == 0, space=getattr(context, "space_data", None))
     region = context.region
     rv3d = context.region_data
     tall = image_height(depsgraph.scene_eval, rv3d, region.height, getattr(context, "space_data", None))

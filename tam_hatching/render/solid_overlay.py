@@ -318,6 +318,19 @@ def _refresh_stale() -> None:
                 area.tag_redraw()
 
 
+def _on_patches_settled() -> None:
+    """Lapped patches that stood in are due (lapped_on_render.settle): refresh, and redraw the Rendered
+    viewports, which update in their next draw.
+    """
+    for state in _STATES.values():
+        state.dirty = True
+    _schedule_refresh()
+    for window in getattr(bpy.context.window_manager, "windows", ()):
+        for area in window.screen.areas:
+            if area.type == "VIEW_3D":
+                area.tag_redraw()
+
+
 def _preview_shown(scene: Any) -> bool:
     """Some 3D view would draw the preview (headless, with no windows: assume so)."""
     windows = getattr(bpy.context.window_manager, "windows", None)
@@ -360,6 +373,7 @@ def on_depsgraph_update(_scene: Any, depsgraph: Any) -> None:
 @bpy.app.handlers.persistent
 def on_load_post(*_args: Any) -> None:
     clear_states()  # names in a new file mean other objects
+    lapped_on_render.reset()
 
 
 def clear_states() -> None:
@@ -383,6 +397,8 @@ def register_hook() -> None:
         handlers = getattr(bpy.app.handlers, name)
         if fn not in handlers:
             handlers.append(fn)
+    if _on_patches_settled not in lapped_on_render.ON_SETTLED:
+        lapped_on_render.ON_SETTLED.append(_on_patches_settled)
     if not _handle:
         _handle.append(bpy.types.SpaceView3D.draw_handler_add(_draw_callback, (), "WINDOW", "POST_VIEW"))
 
@@ -390,6 +406,9 @@ def register_hook() -> None:
 def unregister_hook() -> None:
     if bpy.app.timers.is_registered(_refresh_stale):
         bpy.app.timers.unregister(_refresh_stale)
+    while _on_patches_settled in lapped_on_render.ON_SETTLED:
+        lapped_on_render.ON_SETTLED.remove(_on_patches_settled)
+    lapped_on_render.reset()
     while _handle:
         bpy.types.SpaceView3D.draw_handler_remove(_handle.pop(), "WINDOW")
     for name, fn in _APP_HANDLERS:

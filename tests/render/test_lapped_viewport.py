@@ -25,7 +25,7 @@ VIEWPORTS = (
 import time
 import gpu
 from PIL import Image
-from tam_hatching.render import mesh_batches, rendered_viewport as viewport, solid_overlay
+from tam_hatching.render import lapped_on_render, mesh_batches, rendered_viewport as viewport, solid_overlay
 tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 setup_render(res=res)
 tam = load_tam(tam_path)
@@ -125,6 +125,21 @@ print("-- object mode", flush=True)
 bpy.ops.object.mode_set(mode="OBJECT")
 bpy.context.view_layer.update()
 r["object mode lapped"] = [it.arrays.lapped is not None for it in state.items]
+# In the app a changing mesh draws its last patches until the changes settle (a timer), then makes them.
+print("-- stroke scale", flush=True)
+lapped_on_render.DEFER = True  # as in the app (headless, with no timers, they are made at once)
+for scale in (3.0, 3.5):  # a slider dragged: updates in a row
+    torus.tam_hatching.stroke_scale = scale
+    bpy.context.view_layer.update()
+r["dragged lapped"] = [it.arrays.lapped is not None for it in state.items]
+r["timer"] = bpy.app.timers.is_registered(lapped_on_render.settle)
+r["rendered dragged"] = rendered(state, "rendered_dragged")
+print("-- settled", flush=True)
+lapped_on_render.settle()  # the timer's call
+r["draw updates"] = state.settled != lapped_on_render.settled_count  # view_draw's test
+viewport.update_state(state, dg)  # what that draw does
+r["rendered 3.5"] = rendered(state, "rendered_35")
+r["f12 3.5"] = render_png(f"{out}/f12_35.png")
 state.free()
 emit(r)
 """
@@ -173,6 +188,16 @@ def test_viewports_draw_the_patches_f12_draws(tmp_path, tmp_path_factory, blende
     assert subsurf.count("'Torus' has no UV map and modifiers that change its topology") == 1
     assert r["subsurf lapped"] == [False]
     # A sculpted mesh keeps its last patches without making new ones until it leaves sculpt mode.
+    sculpt, dragging = sculpt.split("-- stroke scale")
     sculpting, leaving = sculpt.split("-- object mode")
     assert r["sculpt lapped"] == [True] and made not in sculpting
     assert r["object mode lapped"] == [True] and leaving.count(made) == 1
+    # Dragged: the last patches stand in, nothing made until the timer, then made once, as F12's.
+    dragging, settled = dragging.split("-- settled")
+    assert r["dragged lapped"] == [True] and r["timer"] and made not in dragging
+    assert r["draw updates"] and settled.count(made) == 1
+    f12_35 = read_png(r["f12 3.5"])[..., :3]
+    assert np.abs(read_png(r["rendered 3.5"]).astype(int) - f12_35).max() <= 1
+    standing_in = float(np.abs(darkness(r["rendered dragged"]) - darkness(r["f12 3.5"])).mean())
+    print("stand-ins against F12 at the new scale:", round(standing_in, 3))
+    assert standing_in > 0.05
