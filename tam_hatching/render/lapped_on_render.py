@@ -36,7 +36,7 @@ from .mesh_batches import LAPPED_ATTRIBUTES, MeshArrays
 MAX_TRIANGLES = 100_000  # about 3 s on a 2-core machine, once (then cached)
 _KEEP_IN_MEMORY = 16  # meshes' patches kept in memory
 _MEMORY: OrderedDict[str, np.ndarray] = OrderedDict()
-# The last patches of each object, for a viewport while the base mesh is being sculpted or painted.
+# The last patches of each object: they stand in, in a viewport, while its mesh changes (with_patches).
 _LAST: OrderedDict[str, np.ndarray] = OrderedDict()
 
 
