@@ -33,7 +33,7 @@ from mathutils import Matrix, Vector
 
 from ..nodes import assets as tam_assets
 from ..nodes.assets import get_tam_for_object
-from . import color_management, mesh_batches, surfaces
+from . import color_management, lapped_on_render, mesh_batches, surfaces
 from . import pipeline as eng
 from . import rendered_viewport as viewport
 
@@ -123,6 +123,7 @@ def collect(depsgraph: Any, arrays: dict) -> tuple[list[eng.DrawItem], list[Any]
     s = scene.tam_hatching
     with_edges, shadows = bool(s.use_lines), bool(s.use_shadows)
     drawn, owners, casters = [], [], []
+    notes: list[str] = []
     materials = surfaces.SurfaceCache()
     for inst in depsgraph.object_instances:
         obj = inst.object
@@ -144,12 +145,15 @@ def collect(depsgraph: Any, arrays: dict) -> tuple[list[eng.DrawItem], list[Any]
         if cached is None or cached.empty:
             continue
         if own:
+            # As F12 draws it: lapped patches made on render (made here, outside any draw, when missing).
+            cached = lapped_on_render.with_patches(obj, scene, settings, cached, notes, viewport=True)
             item = eng.make_item(obj, inst.matrix_world, cached, key, scene, shading, slots)
             drawn.append(item)
             owners.append(None if inst.is_instance else obj.original)
             casters.append(item)
         else:
             casters.append(_caster(key, cached, inst.matrix_world, slots))
+    lapped_on_render.say_once(notes)
     return drawn, owners, casters
 
 
@@ -314,6 +318,19 @@ def _refresh_stale() -> None:
                 area.tag_redraw()
 
 
+def _on_patches_settled() -> None:
+    """Lapped patches that stood in are due (lapped_on_render.settle): refresh, and redraw the Rendered
+    viewports, which update in their next draw.
+    """
+    for state in _STATES.values():
+        state.dirty = True
+    _schedule_refresh()
+    for window in getattr(bpy.context.window_manager, "windows", ()):
+        for area in window.screen.areas:
+            if area.type == "VIEW_3D":
+                area.tag_redraw()
+
+
 def _preview_shown(scene: Any) -> bool:
     """Some 3D view would draw the preview (headless, with no windows: assume so)."""
     windows = getattr(bpy.context.window_manager, "windows", None)
@@ -356,6 +373,7 @@ def on_depsgraph_update(_scene: Any, depsgraph: Any) -> None:
 @bpy.app.handlers.persistent
 def on_load_post(*_args: Any) -> None:
     clear_states()  # names in a new file mean other objects
+    lapped_on_render.reset()
 
 
 def clear_states() -> None:
@@ -379,6 +397,8 @@ def register_hook() -> None:
         handlers = getattr(bpy.app.handlers, name)
         if fn not in handlers:
             handlers.append(fn)
+    if _on_patches_settled not in lapped_on_render.ON_SETTLED:
+        lapped_on_render.ON_SETTLED.append(_on_patches_settled)
     if not _handle:
         _handle.append(bpy.types.SpaceView3D.draw_handler_add(_draw_callback, (), "WINDOW", "POST_VIEW"))
 
@@ -386,6 +406,9 @@ def register_hook() -> None:
 def unregister_hook() -> None:
     if bpy.app.timers.is_registered(_refresh_stale):
         bpy.app.timers.unregister(_refresh_stale)
+    while _on_patches_settled in lapped_on_render.ON_SETTLED:
+        lapped_on_render.ON_SETTLED.remove(_on_patches_settled)
+    lapped_on_render.reset()
     while _handle:
         bpy.types.SpaceView3D.draw_handler_remove(_handle.pop(), "WINDOW")
     for name, fn in _APP_HANDLERS:
