@@ -146,6 +146,38 @@ class Curvature:
     major_angle: np.ndarray  # (V,) float64: the major direction's angle from e1 towards e2 (radians)
 
 
+def uv_stretched_share(corner_positions: np.ndarray, corner_uvs: np.ndarray, limit: float) -> float:
+    """The share of a mesh's area whose UV map stretches more than ``limit`` times one way than the other
+    (or collapses: zero UV area on a face of some area): triangles' corners (T, 3, 3) and UVs (T, 3, 2).
+    """
+    p = np.asarray(corner_positions, np.float64).reshape(-1, 3, 3)
+    u = np.asarray(corner_uvs, np.float64).reshape(-1, 3, 2)
+    e1, e2 = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]
+    x, len1 = _unit(e1)
+    n, twice_area = _unit(np.cross(e1, e2))
+    y = np.cross(n, x)
+    # The map from the face's own plane (x, y) to UV: J = D P^-1, P the edges in the plane, D in UV.
+    px, py = len1, np.einsum("ij,ij->i", e2, x)
+    qy = np.einsum("ij,ij->i", e2, y)  # e1 = (px, 0), e2 = (py, qy)
+    d1, d2 = u[:, 1] - u[:, 0], u[:, 2] - u[:, 0]
+    ok = (
+        (twice_area > _EPS * max(float(twice_area.max(initial=0.0)), _EPS))
+        & (px > _EPS)
+        & (np.abs(qy) > _EPS)
+    )
+    if not ok.any():
+        return 0.0
+    px, py, qy, d1, d2, area = px[ok], py[ok], qy[ok], d1[ok], d2[ok], twice_area[ok]
+    j0 = d1 / px[:, None]  # J's first column
+    j1 = (d2 - py[:, None] * j0) / qy[:, None]  # and second
+    frob = (j0**2).sum(axis=1) + (j1**2).sum(axis=1)
+    det = np.abs(j0[:, 0] * j1[:, 1] - j0[:, 1] * j1[:, 0])
+    root = np.sqrt(np.maximum(frob**2 - 4.0 * det**2, 0.0))
+    big, small = np.sqrt((frob + root) / 2.0), np.sqrt(np.maximum(frob - root, 0.0) / 2.0)
+    stretched = small * limit < big  # collapsed UVs too (small 0)
+    return float(area[stretched].sum() / area.sum())
+
+
 def split_creases(
     positions: np.ndarray, triangles: np.ndarray, angle: float, hard: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

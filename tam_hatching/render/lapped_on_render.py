@@ -175,32 +175,52 @@ def with_patches(
     obj: Any, scene: Any, settings: Any, arrays: MeshArrays, notes: list[str], viewport: bool = False
 ) -> MeshArrays:
     """``arrays`` drawn through lapped patches made on render where the object wants them (a mesh without
-    a UV map or patches, the scene's Lapped Patches on Render on), else ``arrays`` as they are.
+    patches and without a UV map or with a stretched one (``stretched_uv``), the scene's Lapped Patches on
+    Render on), else ``arrays`` as they are.
     ``viewport``: for a viewport, where a mesh's last patches stand in for missing ones until its changes
     settle (``_wait``), and for as long as it is sculpted or painted (every stroke changes the base mesh).
     """
-    if arrays.has_uv or arrays.lapped is not None or obj.type != "MESH" or obj.data is None:
+    if arrays.lapped is not None or obj.type != "MESH" or obj.data is None:
         return arrays
     if not getattr(scene.tam_hatching, "lapped_on_render", False):
         return arrays
     base_obj = getattr(obj, "original", None) or obj
+    share = stretched_uv(base_obj, settings) if arrays.has_uv else None
+    if arrays.has_uv and share is None:
+        return arrays
     wanted = (float(settings.stroke_scale), unwrap.stroke_angle(base_obj, scene))
     # The arrays of an unchanged mesh come back from the frames' cache: so does their patched twin.
     memo = getattr(arrays, "_with_patches", None)
     if memo is not None and memo[0] == wanted:
         out: MeshArrays = memo[1]
+        notes.extend(n for n in memo[2] if n not in notes)
         return out
     name = base_obj.name
     sculpted = getattr(base_obj, "mode", "OBJECT") not in ("OBJECT", "EDIT")
     remake = not viewport or (not sculpted and (name in _DUE or not DEFER))
-    values, stand_in = _lookup(obj, base_obj, *wanted, notes, remake)
+    # A stretched UV map's own notes: the lookup's speak of a mesh without one.
+    said: list[str] = [] if share is not None else notes
+    values, stand_in = _lookup(obj, base_obj, *wanted, said, remake)
     out = arrays if values is None else dataclasses.replace(arrays, lapped=values)
+    kept: list[str] = []
+    if share is not None:
+        stretched = (
+            f"'{name}': its UV map is stretched more than {mesh_batches.STRETCH_LIMIT:.0f} to 1 over "
+            f"{share:.0%} of the surface"
+        )
+        if values is not None:
+            kept.append(
+                f"{stretched}: lapped patches made on render (name a UV map in its TAM settings to draw it)"
+            )
+        elif not stand_in:
+            kept.append(f"{stretched}, and lapped patches cannot stand in for it here: the UV map is drawn")
+        notes.extend(n for n in kept if n not in notes)
     if stand_in:  # not kept: looked up again on the next update (once the changes settle, or the mode ends)
         if not sculpted:
             _wait(name)
     else:
         _DUE.discard(name)
-        arrays._with_patches = (wanted, out)  # type: ignore[attr-defined]
+        arrays._with_patches = (wanted, out, kept)  # type: ignore[attr-defined]
     return out
 
 
@@ -253,14 +273,29 @@ def say_once(notes: list[str]) -> None:
             print(f"TAM Hatching: {note}", flush=True)
 
 
+def stretched_uv(obj: Any, settings: Any) -> float | None:
+    """The share of a (base) mesh object's surface its UV map stretches past STRETCH_LIMIT, where that is
+    more than STRETCHED_SHARE and no UV map is named in its settings (the map is then not drawn); else None.
+    """
+    mesh = obj.data if obj.type == "MESH" else None
+    named = bool(getattr(settings, "uv_map", ""))
+    if mesh is None or named or getattr(obj, "mode", "OBJECT") == "EDIT":  # edit mode: UVs in BMesh
+        return None
+    layer = mesh_batches.uv_layer(mesh, "")
+    if layer is None:
+        return None
+    share = mesh_batches.uv_stretch(mesh, layer)
+    return share if share > mesh_batches.STRETCHED_SHARE else None
+
+
 def applies(obj: Any, scene: Any) -> bool:
-    """Whether a (base) mesh object would get lapped patches on render: no UV map, no patches of its own
-    and the scene's setting on (for the object panel's note).
+    """Whether a (base) mesh object would get lapped patches on render: no UV map or one stretched
+    (``stretched_uv``), no patches of its own and the scene's setting on (for the object panel's note).
     """
     mesh = obj.data if obj.type == "MESH" else None
     return bool(
         mesh is not None
         and getattr(scene.tam_hatching, "lapped_on_render", False)
-        and len(mesh.uv_layers) == 0
+        and (len(mesh.uv_layers) == 0 or stretched_uv(obj, obj.tam_hatching) is not None)
         and not mesh_batches.has_lapped(mesh)
     )

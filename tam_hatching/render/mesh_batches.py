@@ -410,6 +410,46 @@ def make_batch(arrays: MeshArrays) -> Any | None:
 _DENSITY_NOTES: dict[tuple, list[str]] = {}
 
 
+# A UV map stretched more than STRETCH_LIMIT to 1 (or collapsed) over more than STRETCHED_SHARE of the
+# surface draws strokes as bars (magnified across them): often a map left from the cube a model was built
+# from. Measured: 0.48 on such a character; at most 0.054 on the primitives' maps, a teapot's, a Cornell
+# box's and Suzanne's.
+STRETCH_LIMIT = 8.0
+STRETCHED_SHARE = 0.25
+_STRETCH: dict[tuple, float] = {}
+
+
+def uv_stretch(mesh: Any, layer: Any) -> float:
+    """The share of a mesh's area its UV map ``layer`` stretches past STRETCH_LIMIT (mesh_geometry's
+    uv_stretched_share); cached by the UVs' and positions' content, as panels redraw often.
+    """
+    from ..core.mesh_geometry import uv_stretched_share
+
+    n_loops = len(mesh.loops)
+    if n_loops == 0 or len(mesh.polygons) == 0:
+        return 0.0
+    uvs = _corner_uvs(layer, n_loops)
+    co = np.empty(len(mesh.vertices) * 3, np.float32)
+    mesh.vertices.foreach_get("co", co)
+    h = hashlib.blake2b(uvs.tobytes(), digest_size=16)
+    h.update(co.tobytes())
+    key = (mesh.as_pointer(), layer.name, n_loops, h.digest())
+    if key not in _STRETCH:
+        mesh.calc_loop_triangles()
+        n_tri = len(mesh.loop_triangles)
+        verts = np.empty(n_tri * 3, np.int64)
+        mesh.loop_triangles.foreach_get("vertices", verts)
+        loops = np.empty(n_tri * 3, np.int64)
+        mesh.loop_triangles.foreach_get("loops", loops)
+        share = uv_stretched_share(
+            co.reshape(-1, 3)[verts.reshape(-1, 3)], uvs[loops.reshape(-1, 3)], STRETCH_LIMIT
+        )
+        if len(_STRETCH) > 64:
+            _STRETCH.clear()
+        _STRETCH[key] = share
+    return _STRETCH[key]
+
+
 def uv_density_note(mesh: Any, layer: Any) -> list[str]:
     """Lines for the object panel when a UV island's texel density is DENSITY_NOTE times the object's
     median or more (or as many times less): strokes keep one width on screen anyway (the octaves), but do

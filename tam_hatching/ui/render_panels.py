@@ -69,6 +69,11 @@ class TAM_PT_object(_ObjectPanel, bpy.types.Panel):
                 col.label(text="Lapped patches (Unwrap for Hatching): UV maps unused", icon="INFO")
             elif layer is None and lapped_on_render.applies(context.object, context.scene):
                 col.label(text="No UV map: lapped patches made on render", icon="INFO")
+            elif context.mode != "EDIT_MESH" and lapped_on_render.applies(context.object, context.scene):
+                share = lapped_on_render.stretched_uv(context.object, settings) or 0.0
+                col.label(
+                    text=f"UV map stretched over {share:.0%}: lapped patches made on render", icon="INFO"
+                )
             elif layer is None:
                 col.label(text="No UV map: box projection from object coordinates", icon="INFO")
             elif settings.uv_map and layer.name != settings.uv_map:

@@ -88,3 +88,20 @@ def test_split_creases_cuts_a_cube_into_its_faces_and_keeps_smooth_edges_joined(
     assert 8 < len(split_creases(p, t, np.radians(60), hard)[0]) < 24
     with pytest.raises(ValueError):
         split_creases(p, t, 1.0, np.zeros((3, 3), bool))
+
+
+def test_uv_stretched_share_counts_the_area_a_uv_map_stretches_or_collapses():
+    from tam_hatching.core.mesh_geometry import uv_stretched_share
+
+    tri = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    big = tri * 3.0  # nine times the area
+    square = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    assert uv_stretched_share(tri[None], square[None] * 5.0, 8.0) == 0.0  # scaled alike both ways
+    assert uv_stretched_share(tri[None], (square * [1.0, 0.2])[None], 8.0) == 0.0  # 5 to 1
+    assert uv_stretched_share(tri[None], (square * [1.0, 0.1])[None], 8.0) == 1.0  # 10 to 1
+    assert uv_stretched_share(tri[None], (square * [1.0, 0.0])[None], 8.0) == 1.0  # collapsed
+    # Weighted by area: the big triangle stretched, the small one not.
+    share = uv_stretched_share(np.stack([tri, big]), np.stack([square, square * [1.0, 0.01]]), 8.0)
+    assert share == pytest.approx(0.9)
+    flat = np.stack([tri, tri * [1.0, 0.0, 0.0]])  # a zero-area face does not count
+    assert uv_stretched_share(flat, np.stack([square, square * [1.0, 0.0]]), 8.0) == 0.0

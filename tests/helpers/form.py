@@ -71,6 +71,16 @@ def disorder_map(d: np.ndarray, sigma: float = 4.0, spread: float = 6.0) -> np.n
     return 1.0 - np.abs(z)
 
 
+def stroke_end_maps(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per pixel: |darkness gradient| along the local stroke direction (large where strokes end) and across
+    it (large on every stroke's sides); their ratio over a region counts its stroke ends against its strokes.
+    """
+    gy, gx = np.gradient(blur(d, 0.7))
+    jxx, jxy, jyy = tensor(d, 3.0)
+    a = 0.5 * np.arctan2(2 * jxy, jxx - jyy) + np.pi / 2
+    return np.abs(gx * np.cos(a) + gy * np.sin(a)), np.abs(gy * np.cos(a) - gx * np.sin(a))
+
+
 def hatched(d: np.ndarray, spread: float = 6.0) -> np.ndarray:
     """Pixels where strokes show: neither paper nor solid ink around them."""
     m = blur(d, spread)

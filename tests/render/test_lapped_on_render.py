@@ -2,7 +2,9 @@
 drawn on its first F12 with strokes that follow the form, as Unwrap for Hatching would draw it, its data
 left as it was; a second process reads the patches from the disk cache; a deforming mesh carries them; a
 mesh whose modifiers change its topology keeps the box projection, with a note; patches do not wrap over a
-flat-shaded cube's edges, so each face is hatched with straight strokes.
+flat-shaded cube's edges, so each face is hatched with straight strokes; a mesh whose UV map is stretched
+over much of it (a map left from the cube a model was built from) is drawn through patches too, unless a
+UV map is named in its settings.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
-from helpers.form import PRINCIPAL_DIRECTIONS, angle_error, grid, hatched, interior
+from helpers.form import PRINCIPAL_DIRECTIONS, angle_error, grid, hatched, interior, stroke_end_maps
 from helpers.render_scene import SCENE_PRELUDE, darkness, read_png, tam_file
 
 pytestmark = pytest.mark.blender
@@ -315,3 +317,56 @@ def test_patches_stop_at_a_flat_shaded_cubes_edges(tmp_path, tmp_path_factory, b
     # coordinates fan out over a face (0.913 on the worst) and stretch its strokes.
     assert min(cut) >= 0.95
     assert min(wrapped) < 0.93
+
+
+STRETCHED = (
+    SCENE_PRELUDE
+    + PRINCIPAL_DIRECTIONS
+    + r"""
+tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+setup_render(res=res)
+tam = load_tam(tam_path)
+ORTHO = 3.0
+cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
+add_sun(theta=math.radians(50), phi=math.radians(30))
+bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
+torus = bpy.context.object
+bpy.ops.object.shade_smooth()
+for d in torus.data.uv_layers[0].data:  # collapsed onto a line, as a map left over from modelling can be
+    d.uv.y = 0.0
+torus.tam_hatching.tam = tam
+torus.tam_hatching.stroke_scale = 4.0
+r = {"directions": principal_directions(torus, step).tolist()}
+r["stretched"] = render_png(f"{out}/stretched.png")
+torus.tam_hatching.uv_map = torus.data.uv_layers[0].name  # the control: the map named, so drawn
+r["named"] = render_png(f"{out}/named.png")
+emit(r)
+"""
+)
+
+
+def test_a_stretched_uv_map_is_drawn_through_lapped_patches(tmp_path, tmp_path_factory, blender_user_dirs):
+    tam = tam_file(tmp_path_factory)
+    env = {"TAM_HATCHING_CACHE": str(tmp_path / "cache")}
+    args = [str(tam), str(tmp_path), str(RES), str(STEP)]
+    run = run_bpy(STRETCHED, args=args, user_dirs=blender_user_dirs, env=env)
+    directions = np.array(run.result["directions"])
+    inside = interior(np.isfinite(directions[0]))
+    figures = {}
+    for name in ("stretched", "named"):
+        d = darkness(run.result[name])
+        mask = inside & grid(hatched(d), STEP, inside.shape)
+        figures[name] = float(np.median(angle_error(d, directions, mask, STEP)))
+    print({k: round(v, 2) for k, v in figures.items()})
+    assert "'Torus': its UV map is stretched more than 8 to 1 over 100% of the surface" in run.stdout
+    assert figures["stretched"] <= 15.0  # as the torus without a UV map (test above)
+    # The collapsed map drawn: every stroke drawn out into a line around the whole tube, so the strokes'
+    # ends (the darkness' change along them against across them) fall: 0.221 against the patches' 0.303.
+    ends = {}
+    for k in figures:
+        d = darkness(run.result[k])
+        mask = inside & grid(hatched(d), STEP, inside.shape)
+        along, across = (grid(m, STEP, inside.shape)[mask].mean() for m in stroke_end_maps(d))
+        ends[k] = float(along / across)
+    print("stroke ends", {k: round(v, 3) for k, v in ends.items()})
+    assert ends["named"] < 0.85 * ends["stretched"]

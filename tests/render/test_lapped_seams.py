@@ -177,16 +177,6 @@ def change_maps(d: np.ndarray, sigma: float = 2.5, offset: int = 3) -> tuple[np.
     return dt, da
 
 
-def stroke_end_maps(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per pixel: |darkness gradient| along the local stroke direction (large where strokes end) and across
-    it (large on every stroke's sides); their ratio over a region counts its stroke ends against its strokes.
-    """
-    gy, gx = np.gradient(blur(d, 0.7))
-    jxx, jxy, jyy = form.tensor(d, 3.0)
-    a = 0.5 * np.arctan2(2 * jxy, jxx - jyy) + np.pi / 2
-    return np.abs(gx * np.cos(a) + gy * np.sin(a)), np.abs(gy * np.cos(a) - gx * np.sin(a))
-
-
 @pytest.mark.slow
 def test_lapped_patch_borders_show_no_seam(tmp_path, tmp_path_factory, blender_user_dirs):
     tam = tam_file(tmp_path_factory)
@@ -209,7 +199,7 @@ def test_lapped_patch_borders_show_no_seam(tmp_path, tmp_path_factory, blender_u
             b, i = border & hatch, interior & hatch
             assert b.sum() > 500 and i.sum() > 2000, (shape, b.sum(), i.sum())
             dt, da = (form.grid(m, STEP, labels.shape) for m in change_maps(d))
-            along, across = (form.grid(m, STEP, labels.shape) for m in stroke_end_maps(d))
+            along, across = (form.grid(m, STEP, labels.shape) for m in form.stroke_end_maps(d))
             ratios[f"{shape} {variant}"] = {
                 "tone": dt[b].mean() / dt[i].mean(),
                 "direction": da[b].mean() / da[i].mean(),
