@@ -132,7 +132,7 @@ for name, alpha in (("opaque", 1.0), ("cutting", 0.99)):
     render_png(f"{out}/{name}.png")
 from tam_hatching.render import shaders
 emit({
-    "hatch": sorted(k[-1] for k in shaders._SHADERS),
+    "hatch": sorted(k[4] for k in shaders._SHADERS),  # (scheme, levels, alpha image, modulation, opaque, ...)
     "depth": sorted(k[1] for k in shaders._DEPTH_SHADERS),
 })
 """
