@@ -17,11 +17,11 @@ from typing import Any
 import bpy
 from bpy.props import IntProperty
 
+from .assets import datablocks as tam_assets
 from .authoring import canvas as gpen
 from .core.bake import BakeError
 from .core.generate import Cancelled
 from .core.tam import MAX_SIZE, MAX_TONES, MIN_SIZE
-from .nodes import assets as tam_assets
 from .preferences import (
     DEFAULT_BAKE_RESOLUTION,
     DEFAULT_CANDIDATE_COUNT,

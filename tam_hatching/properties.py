@@ -2,8 +2,8 @@
 and the carrier that keeps TAM data inside the .blend.
 
 TAM carrier: a shader node group with fake user whose ``tam_hatching_tam`` ID property holds
-``tamfile.to_bytes(tam)``; it can be an asset (see nodes/assets.py).  All lookups go through
-``get_tam_for_object``; ``store_tam`` writes one (both in nodes/assets.py).
+``tamfile.to_bytes(tam)``; it can be an asset (see assets/datablocks.py).  All lookups go through
+``get_tam_for_object``; ``store_tam`` writes one (both in assets/datablocks.py).
 """
 
 from __future__ import annotations
@@ -22,10 +22,10 @@ from bpy.props import (
     StringProperty,
 )
 
+from .assets.datablocks import poll_tam
 from .core.generate import DEFAULT_STROKE_SCALE
 from .core.styles import STYLES
 from .core.tam import MAX_SIZE, MAX_TONES
-from .nodes.assets import poll_tam
 from .preferences import DEFAULT_LEVELS, DEFAULT_TAM_RESOLUTION
 from .render.shaders import MAX_LEVELS
 
@@ -36,7 +36,7 @@ SCHEME_ITEMS = [
 ]
 
 
-# --- TAM carrier: nodes/assets.py (a shader node group holding the .tam bytes; it can be an asset) ---------
+# --- TAM carrier: assets/datablocks.py (a shader node group holding the .tam bytes; it can be an asset) ---
 
 
 def _tag(self: Any, _context: Any) -> None:

@@ -28,10 +28,10 @@ import bpy
 from bpy.props import PointerProperty
 
 from . import jobs, preferences, properties, versioning
+from .assets import operators as assets_operators
 from .authoring import canvas
 from .authoring import operators as authoring_operators
 from .nodes import eevee_operators
-from .nodes import operators as nodes_operators
 from .preferences import ADDON_PACKAGE  # the top-level package: tam_hatching or bl_ext.<repo>.tam_hatching
 from .render import engine, solid_overlay, unwrap, world_handlers
 from .ui import material_panel, render_panels, sidebar
@@ -48,7 +48,7 @@ CLASSES: list[type] = [
     engine.TAM_RenderEngine,
     *jobs.CLASSES,
     *authoring_operators.CLASSES,
-    *nodes_operators.CLASSES,
+    *assets_operators.CLASSES,
     *unwrap.CLASSES,
     *eevee_operators.CLASSES,
     *sidebar.CLASSES,

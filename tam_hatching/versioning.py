@@ -16,7 +16,8 @@ from typing import Any
 
 import bpy
 
-from .nodes import assets, eevee_group
+from .assets import datablocks as assets
+from .nodes import eevee_group
 from .render.engine import ENGINE_ID
 
 # 2: the 512 px default TAM (5 levels) at Stroke Scale 2; 3: lapped patches made on render for meshes

@@ -70,10 +70,10 @@ def main() -> None:
 
     addon_utils.enable("tam_hatching", default_set=False)
     from tam_hatching import jobs
+    from tam_hatching.assets import datablocks as tam_assets
     from tam_hatching.authoring import canvas as gpen
     from tam_hatching.core import bake, builtins
     from tam_hatching.core.replay import replay
-    from tam_hatching.nodes import assets as tam_assets
 
     print(
         f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "

@@ -57,7 +57,7 @@ def _time_redraws(prepare, draw) -> tuple[float, float]:
 def _viewport_figures(bpy, scene, suzanne) -> None:
     import gpu
 
-    from tam_hatching.nodes import assets as tam_assets
+    from tam_hatching.assets import datablocks as tam_assets
     from tam_hatching.render import gpu_textures, pipeline, solid_overlay
     from tam_hatching.render import rendered_viewport as viewport
 

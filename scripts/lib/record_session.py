@@ -94,8 +94,8 @@ def main() -> int:
 
     addon_utils.enable("tam_hatching", default_set=False)
     from tam_hatching import jobs
+    from tam_hatching.assets import datablocks as tam_assets
     from tam_hatching.core import images, measure
-    from tam_hatching.nodes import assets as tam_assets
 
     log = []
 

@@ -13,7 +13,7 @@ from bpy.props import EnumProperty, StringProperty
 
 from ..core import images as tam_images
 from ..jobs import UserError, _assign_note, _report, _selected_targets
-from . import assets as tam_assets
+from . import datablocks as tam_assets
 from .file_operators import _poll_has_tam, _tam_or_error
 
 

@@ -14,7 +14,7 @@ from bpy_extras.io_utils import ExportHelper, ImportHelper
 
 from ..core import images as tam_images
 from ..jobs import UserError, _assign_note, _report, _selected_targets
-from . import assets as tam_assets
+from . import datablocks as tam_assets
 
 
 def _tam_or_error(context: Any, name: str) -> Any:

@@ -38,7 +38,7 @@ from ..jobs import (
     tones_property,
 )
 from . import asset_operators, file_operators
-from . import assets as tam_assets
+from . import datablocks as tam_assets
 
 _HATCH = PRESETS["hatch"]
 

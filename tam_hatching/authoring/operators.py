@@ -17,6 +17,7 @@ from bpy.props import (
 )
 from mathutils import Euler, Vector
 
+from ..assets import datablocks as tam_assets
 from ..core import bake
 from ..core.builtins import builtin_sizes
 from ..core.replay import BAKE_SIZES, DEFAULT_COLOR_KEEP
@@ -31,7 +32,6 @@ from ..jobs import (
     resolution_property,
     tones_property,
 )
-from ..nodes import assets as tam_assets
 from ..preferences import DEFAULT_BAKE_RESOLUTION
 from . import canvas as gpen
 

@@ -1,6 +1,6 @@
 """The built-in TAMs (hatch, crosshatch, stipple, arcs, chalk, colour stipple): their table, level sizes,
 and a file cache keyed by everything that shapes them. No bpy: the Blender side only says which folder
-(nodes/assets.py ``cache_dir``), so a built-in can be made in a worker thread.
+(assets/datablocks.py ``cache_dir``), so a built-in can be made in a worker thread.
 """
 
 from __future__ import annotations
@@ -115,8 +115,8 @@ def builtin_tam(
     *,
     folder: Path,
 ) -> Tam:
-    """A built-in TAM: from the cache `folder` (nodes/assets.py ``cache_dir()``, which asks Blender), else
-    generated (can take a minute) and cached there.
+    """A built-in TAM: from the cache `folder` (assets/datablocks.py ``cache_dir()``, which asks Blender),
+    else generated (can take a minute) and cached there.
     """
     if name not in BUILTINS:
         raise ValueError(f"unknown built-in TAM {name!r} (choose from {', '.join(BUILTINS)})")

@@ -1,1 +1,1 @@
-"""TAMs as Blender data: the node-group carrier, assets, the built-in library, and their operators."""
+"""The EEVEE hatching node group: the group, the materials it goes into, its images and view curve."""

@@ -25,12 +25,13 @@ import bpy
 import numpy as np
 
 from .. import compat
+from ..assets import datablocks as assets
 from ..core import pack, pack_cache
 from ..core.tam import Tam
 from ..render import lapped_on_render, unwrap
 from ..render.default_tams import scene_default_tam
 from ..render.items import tile_vary
-from . import assets, eevee_group, tam_images, view_curve
+from . import eevee_group, tam_images, view_curve
 
 ORIG_KEY = "tam_hatching_replaced"  # on the group node: JSON [from node, from socket identifier]
 COORD_KEY = "tam_hatching_coords"  # on the group node: name of the coordinate node added with it

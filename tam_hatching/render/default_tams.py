@@ -11,10 +11,7 @@ from typing import Any
 
 import bpy
 
-from ..core.builtins import builtin_sizes, builtin_tam
-from ..core.generate import DEFAULT_SIZES
-from ..core.tam import Tam
-from ..nodes.assets import (
+from ..assets.datablocks import (
     DEFAULT_KEY,
     assignable,
     cache_dir,
@@ -24,6 +21,9 @@ from ..nodes.assets import (
     tam_block_for_object,
     tam_from_block,
 )
+from ..core.builtins import builtin_sizes, builtin_tam
+from ..core.generate import DEFAULT_SIZES
+from ..core.tam import Tam
 
 
 def default_key(style: str, tones: int, size: int, levels: int, seed: int) -> str:

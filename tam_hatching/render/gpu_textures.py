@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
+from ..assets.datablocks import cache_dir
 from ..core import pack, pack_cache
 from ..core.tam import Tam, darkness
-from ..nodes.assets import cache_dir
 from .shaders import CURVE_SIZE, LUT_SIZE, MAX_LEVELS
 
 CACHE_LIMIT = 12  # TAM uploads kept per process (a 64-tone 512^2 volume is ~22 MB of R8)

@@ -28,8 +28,8 @@ from typing import Any
 import bpy
 import numpy as np
 
+from ..assets.datablocks import cache_dir
 from ..core import lapped_cache
-from ..nodes.assets import cache_dir
 from . import mesh_batches, unwrap
 from .mesh_batches import LAPPED_ATTRIBUTES, MeshArrays
 

@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from ..core.mesh_geometry import uv_stretched_share
 from . import uv_islands
 from .shaders import normal_matrices
 
@@ -423,8 +424,6 @@ def uv_stretch(mesh: Any, layer: Any) -> float:
     """The share of a mesh's area its UV map ``layer`` stretches past STRETCH_LIMIT (mesh_geometry's
     uv_stretched_share); cached by the UVs' and positions' content, as panels redraw often.
     """
-    from ..core.mesh_geometry import uv_stretched_share
-
     n_loops = len(mesh.loops)
     if n_loops == 0 or len(mesh.polygons) == 0:
         return 0.0

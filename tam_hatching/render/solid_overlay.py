@@ -31,8 +31,8 @@ from typing import Any
 import bpy
 from mathutils import Matrix, Vector
 
-from ..nodes import assets as tam_assets
-from ..nodes.assets import get_tam_for_object
+from ..assets import datablocks as tam_assets
+from ..assets.datablocks import get_tam_for_object
 from . import color_management, lapped_on_render, mesh_batches, surfaces
 from . import pipeline as eng
 from . import rendered_viewport as viewport

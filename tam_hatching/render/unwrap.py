@@ -26,11 +26,11 @@ from typing import Any, NamedTuple
 import bpy
 import numpy as np
 
+from ..assets.datablocks import get_tam_for_object
 from ..core.direction_field import direction_field
 from ..core.lapped import lapped_patches
 from ..core.mesh_geometry import MeshGeometry, split_creases
 from ..core.styles import style_params
-from ..nodes.assets import get_tam_for_object
 from .mesh_batches import LAPPED_ATTRIBUTES
 
 UV_NAME = "TAM Hatching UV"

@@ -29,8 +29,8 @@ from typing import Any
 import bpy
 import numpy as np
 
+from ..assets.datablocks import cache_dir
 from ..core import irradiance
-from ..nodes.assets import cache_dir
 
 logger = logging.getLogger(__name__)
 

@@ -8,8 +8,8 @@ from typing import Any
 
 import bpy
 
+from ..assets import datablocks as assets
 from ..core.builtins import builtin_sizes
-from ..nodes import assets
 from ..render import color_management, lapped_on_render, mesh_batches, pipeline, scene_shading
 from ..render.engine import ENGINE_ID
 from .common import _prop, draw_cost

@@ -17,6 +17,8 @@ import numpy as np
 from bpy.props import BoolProperty, EnumProperty, IntProperty, StringProperty
 
 from .. import jobs
+from ..assets import datablocks as tam_assets
+from ..assets import operators
 from ..authoring import canvas as gpen
 from ..authoring import operators as authoring_operators
 from ..core.images import contact_sheet
@@ -24,8 +26,6 @@ from ..core.replay import BAKE_SIZES
 from ..core.styles import STYLES
 from ..core.tam import MAX_SIZE, MAX_TONES, MIN_SIZE
 from ..core.tones import tone_table
-from ..nodes import assets as tam_assets
-from ..nodes import operators
 from ..preferences import DEFAULT_BAKE_RESOLUTION, DEFAULT_LEVELS, DEFAULT_TAM_RESOLUTION, get_preferences
 from ..render.shaders import MAX_LEVELS
 from .common import draw_cost

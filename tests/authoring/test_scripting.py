@@ -54,7 +54,7 @@ def test_scripting_contract_from_a_checkout(tmp_path: Path, blender_user_dirs: U
     run = run_bpy(ARTIST_PRELUDE + CONTRACT, args=[str(tmp_path)], user_dirs=blender_user_dirs)
     res = run.result
     _check(res, tmp_path)
-    assert res["module"] == "tam_hatching.nodes.assets"
+    assert res["module"] == "tam_hatching.assets.datablocks"
     # The exported file is what the command-line tool reads (plain Python, no Blender).
     png = tmp_path / "png"
     cmd = [str(REPO_ROOT / "scripts" / "tam"), "export", str(tmp_path / "drawn.tam"), "--png", str(png)]
@@ -90,7 +90,7 @@ def _raise(exc):
 PKG = "bl_ext.user_default.tam_hatching"
 addon_utils.enable(PKG, default_set=True, handle_error=_raise)
 gpen = importlib.import_module(PKG + ".authoring.canvas")
-tam_assets = importlib.import_module(PKG + ".nodes.assets")
+tam_assets = importlib.import_module(PKG + ".assets.datablocks")
 bake = importlib.import_module(PKG + ".core.bake")
 jobs = importlib.import_module(PKG + ".jobs")
 """
@@ -120,7 +120,7 @@ emit(res2)
     run = run_bpy(code, args=[str(tmp_path)], user_dirs=blender_user_dirs, env={"TAM_HATCHING_CACHE": ""})
     res, files = run.results[0], run.results[1]["files"]
     _check(res, tmp_path)
-    assert res["module"] == "bl_ext.user_default.tam_hatching.nodes.assets"
+    assert res["module"] == "bl_ext.user_default.tam_hatching.assets.datablocks"
     cache = Path(res["cache"])
     installed = repo_dir / "tam_hatching"
     # The extension's user folder, never its own folder.

@@ -22,7 +22,7 @@ import sys
 import numpy as np
 import tam_hatching
 from tam_hatching import compat
-from tam_hatching.nodes import assets as tam_assets
+from tam_hatching.assets import datablocks as tam_assets
 from tam_hatching.render import pipeline
 from tam_hatching.core import tamfile
 

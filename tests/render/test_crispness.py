@@ -33,7 +33,7 @@ from PIL import Image
 from tam_hatching import demo_scene
 from tam_hatching.core import measure, pack
 from tam_hatching.core.generate import generate
-from tam_hatching.nodes import assets
+from tam_hatching.assets import datablocks as assets
 from tam_hatching.render import mesh_batches, pipeline
 
 out = sys.argv[1]

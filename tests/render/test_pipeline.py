@@ -97,7 +97,7 @@ emit(sorted(os.listdir(out)))
 ANIMATION_ONE_FRAME = r"""
 import sys
 import tam_hatching
-from tam_hatching.nodes import assets as tam_assets
+from tam_hatching.assets import datablocks as tam_assets
 tam_hatching.register()
 blend, out = sys.argv[1], sys.argv[2]
 bpy.ops.wm.open_mainfile(filepath=blend)

@@ -20,7 +20,7 @@ pytestmark = pytest.mark.blender
 PRELUDE = r"""
 import sys
 import tam_hatching
-from tam_hatching.nodes import assets
+from tam_hatching.assets import datablocks as assets
 
 tam_hatching.register()
 out = sys.argv[1]

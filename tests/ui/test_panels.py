@@ -41,7 +41,7 @@ def test_sidebar_stroke_fields_mirror_the_generate_operator(bpy_run):
         """
         import addon_utils
         addon_utils.enable("tam_hatching", default_set=False)
-        from tam_hatching.nodes import operators
+        from tam_hatching.assets import operators
 
         def spec(prop):
             keys = ("type", "subtype", "default", "hard_min", "hard_max", "name")

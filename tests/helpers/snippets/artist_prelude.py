@@ -20,8 +20,8 @@ addon_utils.enable("tam_hatching", default_set=True, handle_error=_raise)
 PKG = "tam_hatching"
 import tam_hatching.authoring.canvas as gpen  # noqa: E402
 from tam_hatching import jobs  # noqa: E402
+from tam_hatching.assets import datablocks as tam_assets  # noqa: E402
 from tam_hatching.core import bake, builtins, measure, tamfile  # noqa: E402
-from tam_hatching.nodes import assets as tam_assets  # noqa: E402
 
 
 def srgb(c):
