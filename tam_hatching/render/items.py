@@ -94,12 +94,14 @@ class ObjectShading:
     notes: list[str] | None = None
 
 
-def object_shading(obj: Any, s: Any) -> ObjectShading:
-    """Albedo of an evaluated object from its materials ("Tone from Material"), or the 0.8 grey."""
+def object_shading(obj: Any, s: Any, override: Any = None) -> ObjectShading:
+    """Albedo of an evaluated object from its materials ("Tone from Material"), or the 0.8 grey.
+    ``override``: the view layer's Material Override, read in place of every slot's material.
+    """
     grey = ObjectShading(np.array([[*scene_shading.DEFAULT_ALBEDO, 0.0]]), np.zeros((1, 3)))
     if not getattr(s, "use_material_tone", True):
         return grey
-    mats = [slot.material for slot in getattr(obj, "material_slots", ())][: shaders.MAX_SLOTS]
+    mats = surfaces.slot_materials(obj, override)[: shaders.MAX_SLOTS]
     if not mats:
         return grey
     albedo = np.zeros((len(mats), 4))
@@ -238,7 +240,8 @@ def collect_items(
     key_fn = key_fn or mesh_key
     scene = depsgraph.scene_eval
     with_edges = bool(scene.tam_hatching.use_lines)
-    materials = surfaces.SurfaceCache()
+    override = surfaces.view_layer_override(depsgraph)
+    materials = surfaces.SurfaceCache(override)
     scene_default = cache_call(lambda: scene_default_tam(scene))  # looked up once a frame, when needed
     items = []
     for inst in depsgraph.object_instances:
@@ -251,7 +254,7 @@ def collect_items(
         if not any(sf.draw or sf.shadow for sf in slots):
             continue
         s = _settings(obj)
-        shading = object_shading(obj, s)
+        shading = object_shading(obj, s, override)
         muv = muv_map(s, shading)
         tuv = surfaces.texture_uv_map(slots)
         key = (*key_fn(obj, s), muv, tuv)

@@ -15,7 +15,10 @@ Output) and the object's visibility, and handed to the shaders per slot:
   active render map.  Render Method Blended is cut the same way as Dithered (pen and ink has no partial
   cover), and Material > Transparent Shadows decides whether the shadow pass cuts too.
 - objects hidden from camera rays (Object > Visibility > Camera) are not drawn but still cast shadows
-  (unless hidden from shadow rays too).
+  (unless hidden from shadow rays too);
+- the view layer's Material Override (View Layer Properties > Override > Material; 2.7x render layers'
+  Material Override carries over into it) stands in for every slot's material, and for a mesh without
+  slots, as EEVEE draws it (``slot_materials``).
 """
 
 from __future__ import annotations
@@ -251,11 +254,30 @@ def material_surface(material: Any) -> SlotSurface:
     )
 
 
-class SurfaceCache:
-    """Material -> SlotSurface, read once per material (one cache per frame or depsgraph update)."""
+def view_layer_override(depsgraph: Any) -> Any:
+    """The Material Override of the depsgraph's view layer (None: none)."""
+    layer = getattr(depsgraph, "view_layer_eval", None) or getattr(depsgraph, "view_layer", None)
+    return getattr(layer, "material_override", None)
 
-    def __init__(self) -> None:
+
+def slot_materials(obj: Any, override: Any = None) -> list[Any]:
+    """The material of each of the object's slots as EEVEE draws them: ``override`` (the view layer's
+    Material Override) in place of every one, and as the one material of an object without slots.
+    """
+    slots = getattr(obj, "material_slots", None) or ()
+    if override is None:
+        return [slot.material for slot in slots]
+    return [override] * max(len(slots), 1)
+
+
+class SurfaceCache:
+    """Material -> SlotSurface, read once per material (one cache per frame or depsgraph update).
+    ``override``: the view layer's Material Override, drawn in place of every material.
+    """
+
+    def __init__(self, override: Any = None) -> None:
         self._by_material: dict[int, SlotSurface] = {}
+        self.override = override
 
     def material(self, material: Any) -> SlotSurface:
         key = material.as_pointer() if material is not None else 0
@@ -266,8 +288,7 @@ class SurfaceCache:
 
     def object_slots(self, obj: Any) -> tuple[SlotSurface, ...]:
         """Per material slot (at least one) with the object's holdout and ray visibility applied."""
-        slots = getattr(obj, "material_slots", None) or ()
-        out = tuple(self.material(slot.material) for slot in slots) or (OPAQUE,)
+        out = tuple(self.material(m) for m in slot_materials(obj, self.override)) or (OPAQUE,)
         camera = bool(getattr(obj, "visible_camera", True))
         shadow = bool(getattr(obj, "visible_shadow", True))
         holdout = bool(getattr(obj, "is_holdout", False))

@@ -17,6 +17,11 @@ camera (where the highlight faces the camera) that leaves the tone darker than E
 for that sphere.
 
 Hatch Materials (EEVEE) puts its group before the output EEVEE draws, by the same rule.
+
+Material override: 2.7x render layers' Material Override (a clay material, often) carries over into the
+view layer's, which EEVEE and Cycles draw in place of every material, so that changing the objects'
+materials changes nothing.  The tone model read the objects' own materials, so such files came out
+lighter (white materials under the override) or darker than EEVEE, whatever their materials.
 """
 
 from __future__ import annotations
@@ -225,3 +230,53 @@ def test_hatch_materials_hatches_the_eevee_output(tmp_path, tmp_path_factory, bl
     assert r["result"] == ["FINISHED"]
     assert r["hatched"] == ["EEVEE"]  # the group feeds the EEVEE output
     assert r["cycles_source"]  # the Cycles output keeps its shader
+
+
+MATERIAL_OVERRIDE = (
+    TOP_VIEW
+    + r"""
+white = bpy.data.materials.new("white")
+compat.use_node_tree(white)
+white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+low_poly_sphere(-1.35, white)
+bare = low_poly_sphere(1.35, white)
+bare.data.materials.clear()  # no slot at all: the override still draws it
+clay = bpy.data.materials.new("clay")
+compat.use_node_tree(clay)
+nt = clay.node_tree
+nt.nodes.clear()
+out_node = nt.nodes.new("ShaderNodeOutputMaterial")
+diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
+diffuse.inputs["Color"].default_value = (0.12, 0.12, 0.12, 1.0)
+nt.links.new(diffuse.outputs[0], out_node.inputs["Surface"])
+clay.diffuse_color = (0.12, 0.12, 0.12, 1.0)
+bpy.context.view_layer.material_override = clay
+ee, tam = render_both("override")
+# The control: the spheres as their own materials draw them (white, and the default grey), what the tone
+# read before.
+bpy.context.view_layer.material_override = None
+scene.render.engine = EEVEE
+emit([ee, tam, render_png(f"{out}/override_own_eevee.png")])
+"""
+)
+
+
+def test_view_layer_material_override_gives_the_tone(tmp_path, blender_user_dirs):
+    """A clay override (grey 0.12 Diffuse BSDF) over a white sphere and one without a slot.  Measured
+    here: per object 0.014, 0.016; the control 0.475, 0.398.  With the override not read (the fix
+    reverted) the tone was 0.487 and 0.412 off EEVEE's (TAM 0.738 where EEVEE shows 0.288).
+    """
+    ee, tam, own = run_bpy(
+        MATERIAL_OVERRIDE, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs
+    ).result
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object (white material, no slot) {errors[0]:.4f}, {errors[1]:.4f}")
+    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
+    assert max(errors) <= MAX_ERROR, errors
+    # Control: the objects' own materials are far off what EEVEE shows, so reading them fails the bound.
+    _, b_own, _, _ = compare(own, tam)
+    control = _per_half(b_own, b_tam, mask)
+    print(f"control: TAM against the spheres' own materials {control[0]:.4f}, {control[1]:.4f}")
+    assert min(control) > 4 * MAX_ERROR
