@@ -459,11 +459,14 @@ def scene_light_from_object(
 def lights_from_depsgraph(
     depsgraph: Any, light_scale: float = 1.0, mode: str = "SIMPLE", notes: list[str] | None = None
 ) -> list[SceneLight]:
-    """Every light instance of the evaluated depsgraph (collection instances included)."""
+    """Every light instance of the evaluated depsgraph (collection instances included), but those hidden
+    from diffuse rays (Object > Visibility > Ray Visibility > Diffuse, where 2.7x files' Cycles lamp
+    settings went): EEVEE and Cycles give them no diffuse light, the only light the tone takes.
+    """
     lights = []
     for inst in depsgraph.object_instances:
         obj = inst.object
-        if obj.type != "LIGHT":
+        if obj.type != "LIGHT" or not getattr(obj, "visible_diffuse", True):
             continue
         li = scene_light_from_object(obj, inst.matrix_world, light_scale, mode, notes)
         if li is not None:

@@ -22,6 +22,11 @@ Material override: 2.7x render layers' Material Override (a clay material, often
 view layer's, which EEVEE and Cycles draw in place of every material, so that changing the objects'
 materials changes nothing.  The tone model read the objects' own materials, so such files came out
 lighter (white materials under the override) or darker than EEVEE, whatever their materials.
+
+Lights hidden from diffuse rays: 2.7x Cycles lamps' ray visibility carries over into Object > Visibility
+> Ray Visibility; a lamp with Diffuse off gives a diffuse surface no light in EEVEE and Cycles.  The tone
+model took its light: under such a sun straight above, the spheres came out lit where EEVEE shows only
+what the other lights give.
 """
 
 from __future__ import annotations
@@ -279,4 +284,45 @@ def test_view_layer_material_override_gives_the_tone(tmp_path, blender_user_dirs
     _, b_own, _, _ = compare(own, tam)
     control = _per_half(b_own, b_tam, mask)
     print(f"control: TAM against the spheres' own materials {control[0]:.4f}, {control[1]:.4f}")
+    assert min(control) > 4 * MAX_ERROR
+
+
+DIFFUSE_HIDDEN = (
+    TOP_VIEW
+    + r"""
+white = bpy.data.materials.new("white")
+compat.use_node_tree(white)
+white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+for x in (-1.35, 1.35):
+    low_poly_sphere(x, white)
+top = next(o for o in scene.objects if o.type == "LIGHT")  # the sun straight above
+top.visible_diffuse = False
+add_sun(theta=math.radians(55.0), phi=math.radians(90.0), energy=2.0)  # from the side, seen
+ee, tam = render_both("diffuse_hidden")
+# The control: the sun above giving diffuse light, what the tone took before.
+top.visible_diffuse = True
+scene.render.engine = EEVEE
+emit([ee, tam, render_png(f"{out}/diffuse_shown_eevee.png")])
+"""
+)
+
+
+def test_light_hidden_from_diffuse_rays_gives_no_tone(tmp_path, blender_user_dirs):
+    """The sun straight above hidden from diffuse rays, a second sun from the side seen.  Measured here:
+    per object 0.031, 0.023; the control 0.403, 0.403.  With the hidden sun's light taken (the fix
+    reverted) the tone was 0.424 and 0.414 off EEVEE's (TAM 0.876 where EEVEE shows 0.457).
+    """
+    ee, tam, shown = run_bpy(
+        DIFFUSE_HIDDEN, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs
+    ).result
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object {errors[0]:.4f}, {errors[1]:.4f}")
+    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
+    assert max(errors) <= MAX_ERROR, errors
+    # Control: with the sun above giving diffuse light EEVEE is far off, so taking it fails the bound.
+    _, b_shown, _, _ = compare(shown, tam)
+    control = _per_half(b_shown, b_tam, mask)
+    print(f"control: TAM against EEVEE with the sun above seen {control[0]:.4f}, {control[1]:.4f}")
     assert min(control) > 4 * MAX_ERROR
