@@ -157,7 +157,8 @@ def prepare_lights(
     mode = getattr(s, "tone_from", "SCENE")
     notes: list[str] = []
     lights = scene_tone.lights_from_depsgraph(depsgraph, s.light_scale, mode, notes)
-    world = scene_shading.world_light(scene.world) if mode == "SCENE" else None
+    drawn = scene_shading.drawn_world(scene, getattr(depsgraph, "view_layer_eval", None))
+    world = scene_shading.world_light(drawn) if mode == "SCENE" else None
     if world is not None and world.note:
         notes.append(world.note)
     if world is not None and world.sun is not None:

@@ -443,6 +443,24 @@ def _mapping_rotation(node: Any, out: Any) -> np.ndarray | None:
     return (r.T if node.vector_type == "TEXTURE" else r) @ inner
 
 
+def drawn_world(scene: Any, view_layer: Any = None) -> Any:
+    """The world EEVEE lights a view layer with: its World Override (View Layer Properties > Override),
+    else the scene's world.
+    """
+    override = getattr(view_layer, "world_override", None) if view_layer is not None else None
+    return override if override is not None else scene.world
+
+
+def scene_worlds(scene: Any) -> list[Any]:
+    """The worlds a render of the scene lights with: the scene's and its view layers' World Overrides."""
+    worlds = [scene.world] if scene.world is not None else []
+    for layer in getattr(scene, "view_layers", ()):
+        w = getattr(layer, "world_override", None)
+        if w is not None and all(w != other for other in worlds):
+            worlds.append(w)
+    return worlds
+
+
 def world_light(world: Any, evaluate: bool = False) -> WorldLight:
     """The world's diffuse light (see the module docs).  ``evaluate``: render a world that needs it now,
     if it is not cached (world_probe.ensure: the main thread, outside a render).

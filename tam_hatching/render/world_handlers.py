@@ -12,18 +12,17 @@ import bpy
 
 from . import world_probe
 from .engine import ENGINE_ID
-from .scene_shading import world_light
+from .scene_shading import scene_worlds, world_light
 
 logger = logging.getLogger(__name__)
 
 
 def _hatched_worlds() -> list[Any]:
     return [
-        sc.world
+        world
         for sc in bpy.data.scenes
-        if sc.world is not None
-        and sc.render.engine == ENGINE_ID
-        and getattr(sc.tam_hatching, "tone_from", "SCENE") == "SCENE"
+        if sc.render.engine == ENGINE_ID and getattr(sc.tam_hatching, "tone_from", "SCENE") == "SCENE"
+        for world in scene_worlds(sc)
     ]
 
 
@@ -42,10 +41,11 @@ def on_render_pre(scene: Any, *_args: Any) -> None:
     """Command-line and scripted renders: the frame's world, here before the engine draws (render_pre
     runs on the main thread there; in the app it runs on the render thread, and ensure() declines).
     """
-    if world_probe.BUSY.locked() or scene.render.engine != ENGINE_ID or scene.world is None:
+    if world_probe.BUSY.locked() or scene.render.engine != ENGINE_ID:
         return
-    if getattr(scene.tam_hatching, "tone_from", "SCENE") == "SCENE":
-        _evaluate_worlds([scene.world])
+    worlds = scene_worlds(scene)  # the scene's, and its view layers' overrides
+    if worlds and getattr(scene.tam_hatching, "tone_from", "SCENE") == "SCENE":
+        _evaluate_worlds(worlds)
 
 
 def _later() -> None:

@@ -27,6 +27,9 @@ Lights hidden from diffuse rays: 2.7x Cycles lamps' ray visibility carries over 
 > Ray Visibility; a lamp with Diffuse off gives a diffuse surface no light in EEVEE and Cycles.  The tone
 model took its light: under such a sun straight above, the spheres came out lit where EEVEE shows only
 what the other lights give.
+
+The view layer's World Override, beside its Material Override, lights EEVEE's frame in place of the
+scene's world; the tone read the scene's.
 """
 
 from __future__ import annotations
@@ -325,4 +328,53 @@ def test_light_hidden_from_diffuse_rays_gives_no_tone(tmp_path, blender_user_dir
     _, b_shown, _, _ = compare(shown, tam)
     control = _per_half(b_shown, b_tam, mask)
     print(f"control: TAM against EEVEE with the sun above seen {control[0]:.4f}, {control[1]:.4f}")
+    assert min(control) > 4 * MAX_ERROR
+
+
+WORLD_OVERRIDE = (
+    TOP_VIEW
+    + r"""
+def plain_world(name, grey):
+    w = bpy.data.worlds.new(name)
+    w.color = (grey, grey, grey)
+    compat.use_node_tree(w)
+    w.node_tree.nodes["Background"].inputs[0].default_value = (grey, grey, grey, 1.0)
+    return w
+
+
+white = bpy.data.materials.new("white")
+compat.use_node_tree(white)
+white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+for x in (-1.35, 1.35):
+    low_poly_sphere(x, white)
+sun = next(o for o in scene.objects if o.type == "LIGHT")
+sun.rotation_euler = (math.radians(70.0), 0.0, 0.0)  # low: much of each sphere has the world alone
+sun.data.energy = 1.5
+scene.world = plain_world("dark", 0.0)
+bpy.context.view_layer.world_override = plain_world("grey", 0.35)
+ee, tam = render_both("world_override")
+# The control: the scene's own (black) world, what the tone read before.
+bpy.context.view_layer.world_override = None
+scene.render.engine = EEVEE
+emit([ee, tam, render_png(f"{out}/world_own_eevee.png")])
+"""
+)
+
+
+def test_view_layer_world_override_lights_the_tone(tmp_path, blender_user_dirs):
+    """The view layer's World Override (grey 0.35) in place of the scene's black world, under a low sun.
+    Measured here: per object 0.020, 0.020; the control 0.404, 0.403.  With the scene's world read (the
+    fix reverted) the tone was 0.402 and 0.395 off EEVEE's (TAM 0.331 where EEVEE shows 0.729).
+    """
+    ee, tam, own = run_bpy(WORLD_OVERRIDE, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs).result
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object {errors[0]:.4f}, {errors[1]:.4f}")
+    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
+    assert max(errors) <= MAX_ERROR, errors
+    # Control: the scene's own world is far off what EEVEE shows, so reading it fails the bound.
+    _, b_own, _, _ = compare(own, tam)
+    control = _per_half(b_own, b_tam, mask)
+    print(f"control: TAM against EEVEE lit by the scene's world {control[0]:.4f}, {control[1]:.4f}")
     assert min(control) > 4 * MAX_ERROR
