@@ -205,7 +205,8 @@ def geometry_mesh_key(obj: Any, settings: Any, hashed: dict[int, str | None] | N
     ``render_frame`` drops after each frame.  ``hashed``: the frame's hashes by data pointer (instances of
     one mesh hash it once).
     """
-    data = obj.data if obj.type == "MESH" else None
+    # In Edit Mode the mesh reads as empty (mesh_batches.in_edit_mode): the pointer key, kept one frame.
+    data = obj.data if obj.type == "MESH" and not mesh_batches.in_edit_mode(obj) else None
     geometry = None
     if data is not None:
         ptr = data.as_pointer()

@@ -285,6 +285,15 @@ def mesh_arrays(
     )
 
 
+def in_edit_mode(obj: Any) -> bool:
+    """Whether a mesh object is in Edit Mode (a file saved so opens so): its evaluated mesh then keeps the
+    geometry in the edit mesh, and its ``data`` reads as empty; ``to_mesh`` gives what EEVEE draws.
+    """
+    if getattr(obj, "mode", "OBJECT") == "EDIT":
+        return True
+    return bool(getattr(getattr(obj, "data", None), "is_editmode", False))
+
+
 def object_arrays(
     obj: Any,
     uv_map: str = "",
@@ -296,7 +305,7 @@ def object_arrays(
     if obj.type not in MESHABLE:
         return None
     n_slots = max(len(obj.material_slots), 1)
-    if obj.type == "MESH" and obj.data is not None:
+    if obj.type == "MESH" and obj.data is not None and not in_edit_mode(obj):
         return mesh_arrays(obj.data, uv_map, modulation_uv_map, with_edges, texture_uv_map, n_slots)
     try:
         mesh = obj.to_mesh()

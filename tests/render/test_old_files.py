@@ -30,6 +30,8 @@ what the other lights give.
 
 The view layer's World Override, beside its Material Override, lights EEVEE's frame in place of the
 scene's world; the tone read the scene's.
+
+Edit Mode: a file saved with an object in Edit Mode opens so; the engine drew nothing of that object.
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
-from helpers.render_scene import SCENE_PRELUDE, compare, tam_file
+from helpers.render_scene import SCENE_PRELUDE, compare, read_png, tam_file
 
 pytestmark = pytest.mark.blender
 
@@ -378,3 +380,43 @@ def test_view_layer_world_override_lights_the_tone(tmp_path, blender_user_dirs):
     control = _per_half(b_own, b_tam, mask)
     print(f"control: TAM against EEVEE lit by the scene's world {control[0]:.4f}, {control[1]:.4f}")
     assert min(control) > 4 * MAX_ERROR
+
+
+EDIT_MODE = (
+    TOP_VIEW
+    + r"""
+white = bpy.data.materials.new("white")
+compat.use_node_tree(white)
+white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+low_poly_sphere(-1.35, white)
+edited = low_poly_sphere(1.35, white)
+bpy.ops.object.select_all(action="DESELECT")
+edited.select_set(True)
+bpy.context.view_layer.objects.active = edited
+bpy.ops.object.mode_set(mode="EDIT")  # as a file saved in Edit Mode opens
+mode = edited.mode
+ee, tam = render_both("edit_mode")
+emit([ee, tam, mode])
+"""
+)
+
+
+def test_mesh_in_edit_mode_is_drawn(tmp_path, blender_user_dirs):
+    """A file saved in Edit Mode opens so (3 of the 33 public files from 2.59 to 4.0 looked at): the
+    evaluated mesh of the object being edited reads as empty, and the engine drew nothing of it where
+    EEVEE draws it.  Measured here: per object 0.022, 0.020; with the fix reverted the edited sphere had
+    no pixel (0.762 off EEVEE's tone: bare paper).
+    """
+    ee, tam, mode = run_bpy(EDIT_MODE, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs).result
+    assert mode == "EDIT"
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object (object mode, edit mode) {errors[0]:.4f}, {errors[1]:.4f}")
+    assert max(errors) <= MAX_ERROR, errors
+    # The edited sphere is drawn: the engine's alpha covers EEVEE's surface on its half.
+    alpha = read_png(tam)[..., 3] > 250
+    half = mask.shape[1] // 2
+    covered = float(alpha[:, half:][mask[:, half:]].mean())
+    print(f"edited sphere: {covered:.3f} of EEVEE's surface drawn")
+    assert covered > 0.95
