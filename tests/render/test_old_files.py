@@ -406,7 +406,7 @@ def test_mesh_in_edit_mode_is_drawn(tmp_path, blender_user_dirs):
     """A file saved in Edit Mode opens so (3 of the 33 public files from 2.59 to 4.0 looked at): the
     evaluated mesh of the object being edited reads as empty, and the engine drew nothing of it where
     EEVEE draws it.  Measured here: per object 0.022, 0.020; with the fix reverted the edited sphere had
-    no pixel (0.762 off EEVEE's tone: bare paper).
+    no pixel (0.762 off EEVEE's tone, the film left transparent).
     """
     ee, tam, mode = run_bpy(EDIT_MODE, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs).result
     assert mode == "EDIT"
