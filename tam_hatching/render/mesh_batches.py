@@ -5,7 +5,10 @@ Attributes: ``pos`` and ``nor`` in object space, ``uv`` (the hatching UV map), `
 modulation image or of the material's base-colour image), ``slot`` (the material slot of the face, for its
 albedo) and ``tuv`` (the UV map the materials' alpha images read).  Triangles are sorted by material slot
 (``slot_groups``), so each slot draws as one range with its own material settings.  Without a UV map
-``has_uv`` is False and the shader uses a box projection of the object coordinates.  ``island``: the UV
+``has_uv`` is False and the shader uses a box projection of the object coordinates; so too where the UV
+map is collapsed over much of the surface (``collapsed_uv_share``: faces extruded from a mapped cube keep
+their edge's UVs, a map added and never unwrapped has all its corners at one point), which samples one
+texel of the TAM across a whole face, white at most tones, where EEVEE shades.  ``island``: the UV
 island's tile offset and turn (uv_islands.py), zeros without a UV map.  ``lap0`` .. ``lap2``: the lapped
 patches of Unwrap for Hatching (unwrap.py), per corner each slot's coordinates and weight, zeros without.
 Array extraction needs bpy data but no GPU; ``make_batch`` needs a GPU context.
@@ -29,6 +32,10 @@ MESHABLE = {"MESH", "CURVE", "SURFACE", "FONT", "META"}
 # the base mesh so that deforming modifiers carry it.  Not FLOAT2 (u, v) with the weights apart: Blender
 # takes every FLOAT2 corner attribute for a UV map, which would add maps to the user's list.
 LAPPED_ATTRIBUTES = ("TAM_lapped_0", "TAM_lapped_1", "TAM_lapped_2")
+# The share of the surface whose UV map is collapsed (collapsed_uv_share) past which the mesh is hatched
+# as without a UV map.
+MAX_COLLAPSED_UV_SHARE = 0.1
+COLLAPSED_UV_DENSITY = 1e-3  # a triangle's UV area per unit area under this times the mesh's: collapsed
 
 
 @dataclass
@@ -187,6 +194,24 @@ def uv_layer(mesh: Any, name: str) -> Any | None:
     return layers.active or layers[0]
 
 
+def collapsed_uv_share(positions: np.ndarray, uvs: np.ndarray, tris: np.ndarray) -> float:
+    """Share of the surface area (object space) whose triangles' UV area is under COLLAPSED_UV_DENSITY times
+    the mesh's mean UV area per unit area: 1 when the whole map has no area.
+    """
+    p = positions[tris].astype(np.float64)  # (t, 3, 3)
+    area = 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+    q = uvs[tris].astype(np.float64)  # (t, 3, 2)
+    e1, e2 = q[:, 1] - q[:, 0], q[:, 2] - q[:, 0]
+    uv_area = 0.5 * np.abs(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])
+    total = float(area.sum())
+    if total <= 0.0:
+        return 0.0
+    density = float(uv_area.sum()) / total
+    if not density > 0.0:
+        return 1.0
+    return float(area[uv_area < COLLAPSED_UV_DENSITY * density * area].sum()) / total
+
+
 def _corner_uvs(layer: Any, n: int) -> np.ndarray:
     uv = np.empty(n * 2, np.float32)
     layer.uv.foreach_get("vector", uv)
@@ -259,6 +284,12 @@ def mesh_arrays(
     muvs = uvs if mlayer is None or mlayer == layer else _corner_uvs(mlayer, n_corner)
     tlayer = uv_layer(mesh, texture_uv_map)
     tuvs = None if tlayer is None or tlayer == layer else _corner_uvs(tlayer, n_corner)
+    if has_uv and collapsed_uv_share(positions, uvs, tris) > MAX_COLLAPSED_UV_SHARE:
+        # Hatched as without a UV map; images still read the map (muv, tuv), as EEVEE does.
+        if tlayer is not None and tlayer == layer:
+            tuvs = uvs
+        has_uv = False
+        uvs = np.zeros((n_corner, 2), np.float32)
     slots = None
     if n_slots > 1:
         slots = np.zeros(n_corner, np.float32)

@@ -32,6 +32,11 @@ The view layer's World Override, beside its Material Override, lights EEVEE's fr
 scene's world; the tone read the scene's.
 
 Edit Mode: a file saved with an object in Edit Mode opens so; the engine drew nothing of that object.
+
+Collapsed UV maps: low-poly models extruded from a mapped cube keep the UVs of the edges they grew from
+(faces without UV area), and a map a script or importer added but never filled has every corner at one
+point; hatched through such a map a face shows one texel of the TAM, paper at most tones, where EEVEE
+shades.  Such a mesh is now hatched as one without a UV map.
 """
 
 from __future__ import annotations
@@ -420,3 +425,63 @@ def test_mesh_in_edit_mode_is_drawn(tmp_path, blender_user_dirs):
     covered = float(alpha[:, half:][mask[:, half:]].mean())
     print(f"edited sphere: {covered:.3f} of EEVEE's surface drawn")
     assert covered > 0.95
+
+
+COLLAPSED_UVS = (
+    TOP_VIEW
+    + r"""
+import bmesh
+
+white = bpy.data.materials.new("white")
+compat.use_node_tree(white)
+white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+sun = next(o for o in scene.objects if o.type == "LIGHT")
+sun.rotation_euler = (math.radians(40.0), 0.0, 0.0)  # mid tones, where a TAM is mostly paper
+mapped = low_poly_sphere(-1.35, white)
+collapsed = low_poly_sphere(1.35, white)
+# A map a script or importer added and never filled: every corner at (0, 0).
+for layer in list(collapsed.data.uv_layers):
+    collapsed.data.uv_layers.remove(layer)
+bm = bmesh.new()
+bm.from_mesh(collapsed.data)
+bm.loops.layers.uv.new("UVMap")
+bm.to_mesh(collapsed.data)
+bm.free()
+uv = np.zeros(len(collapsed.data.loops) * 2, np.float32)
+collapsed.data.uv_layers.active.data.foreach_get("uv", uv)
+ee, tam = render_both("collapsed_uvs")
+# The control: the collapsed map hatched as it is (the fallback off; the corners moved, so that the mesh's
+# arrays are read again rather than kept from the frame before).
+from tam_hatching.render import mesh_batches
+
+mesh_batches.MAX_COLLAPSED_UV_SHARE = 2.0
+collapsed.data.uv_layers.active.data.foreach_set("uv", np.full(len(uv), 0.5, np.float32))
+as_mapped = render_png(f"{out}/collapsed_as_mapped_tam.png")
+emit([ee, tam, float(np.abs(uv).max()), as_mapped])
+"""
+)
+
+
+def test_collapsed_uv_map_keeps_the_tone(tmp_path, blender_user_dirs):
+    """A UV map with every corner at one point samples one texel of the TAM across each face: paper at
+    most tones, where EEVEE shades.  Such a mesh is hatched as one without a UV map (a box projection,
+    lapped patches on render).  Found in a public 2.80 file: a sword extruded from the default cube, 44
+    of its 47 faces without UV area, 0.109 lighter than EEVEE (one sun above, white), 0.002 now.
+    Measured here: per object (mapped, collapsed) 0.020, 0.023; the control 0.020, 0.229, as with the fix
+    reverted (TAM 0.753 where EEVEE shows 0.636 over the frame).
+    """
+    ee, tam, uv_max, as_mapped = run_bpy(
+        COLLAPSED_UVS, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs
+    ).result
+    assert uv_max == 0.0  # the map is there, collapsed
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object (mapped, collapsed) {errors[0]:.4f}, {errors[1]:.4f}")
+    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
+    assert max(errors) <= MAX_ERROR, errors
+    # Control: hatched through the collapsed map, the sphere is far off EEVEE and fails the bound.
+    _, _, b_as_mapped, _ = compare(ee, as_mapped)
+    control = _per_half(b_ee, b_as_mapped, mask)
+    print(f"control: the collapsed map hatched as it is {control[0]:.4f}, {control[1]:.4f}")
+    assert control[0] <= MAX_ERROR and control[1] > 4 * MAX_ERROR
