@@ -17,6 +17,26 @@ camera (where the highlight faces the camera) that leaves the tone darker than E
 for that sphere.
 
 Hatch Materials (EEVEE) puts its group before the output EEVEE draws, by the same rule.
+
+Material override: 2.7x render layers' Material Override (a clay material, often) carries over into the
+view layer's, which EEVEE and Cycles draw in place of every material, so that changing the objects'
+materials changes nothing.  The tone model read the objects' own materials, so such files came out
+lighter (white materials under the override) or darker than EEVEE, whatever their materials.
+
+Lights hidden from diffuse rays: 2.7x Cycles lamps' ray visibility carries over into Object > Visibility
+> Ray Visibility; a lamp with Diffuse off gives a diffuse surface no light in EEVEE and Cycles.  The tone
+model took its light: under such a sun straight above, the spheres came out lit where EEVEE shows only
+what the other lights give.
+
+The view layer's World Override, beside its Material Override, lights EEVEE's frame in place of the
+scene's world; the tone read the scene's.
+
+Edit Mode: a file saved with an object in Edit Mode opens so; the engine drew nothing of that object.
+
+Collapsed UV maps: low-poly models extruded from a mapped cube keep the UVs of the edges they grew from
+(faces without UV area), and a map a script or importer added but never filled has every corner at one
+point; hatched through such a map a face shows one texel of the TAM, paper at most tones, where EEVEE
+shades.  Such a mesh is now hatched as one without a UV map.
 """
 
 from __future__ import annotations
@@ -25,7 +45,7 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
-from helpers.render_scene import SCENE_PRELUDE, compare, tam_file
+from helpers.render_scene import SCENE_PRELUDE, compare, read_png, tam_file
 
 pytestmark = pytest.mark.blender
 
@@ -225,3 +245,243 @@ def test_hatch_materials_hatches_the_eevee_output(tmp_path, tmp_path_factory, bl
     assert r["result"] == ["FINISHED"]
     assert r["hatched"] == ["EEVEE"]  # the group feeds the EEVEE output
     assert r["cycles_source"]  # the Cycles output keeps its shader
+
+
+MATERIAL_OVERRIDE = (
+    TOP_VIEW
+    + r"""
+white = bpy.data.materials.new("white")
+compat.use_node_tree(white)
+white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+low_poly_sphere(-1.35, white)
+bare = low_poly_sphere(1.35, white)
+bare.data.materials.clear()  # no slot at all: the override still draws it
+clay = bpy.data.materials.new("clay")
+compat.use_node_tree(clay)
+nt = clay.node_tree
+nt.nodes.clear()
+out_node = nt.nodes.new("ShaderNodeOutputMaterial")
+diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
+diffuse.inputs["Color"].default_value = (0.12, 0.12, 0.12, 1.0)
+nt.links.new(diffuse.outputs[0], out_node.inputs["Surface"])
+clay.diffuse_color = (0.12, 0.12, 0.12, 1.0)
+bpy.context.view_layer.material_override = clay
+ee, tam = render_both("override")
+# The control: the spheres as their own materials draw them (white, and the default grey), what the tone
+# read before.
+bpy.context.view_layer.material_override = None
+scene.render.engine = EEVEE
+emit([ee, tam, render_png(f"{out}/override_own_eevee.png")])
+"""
+)
+
+
+def test_view_layer_material_override_gives_the_tone(tmp_path, blender_user_dirs):
+    """A clay override (grey 0.12 Diffuse BSDF) over a white sphere and one without a slot.  Measured
+    here: per object 0.014, 0.016; the control 0.475, 0.398.  With the override not read (the fix
+    reverted) the tone was 0.487 and 0.412 off EEVEE's (TAM 0.738 where EEVEE shows 0.288).
+    """
+    ee, tam, own = run_bpy(
+        MATERIAL_OVERRIDE, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs
+    ).result
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object (white material, no slot) {errors[0]:.4f}, {errors[1]:.4f}")
+    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
+    assert max(errors) <= MAX_ERROR, errors
+    # Control: the objects' own materials are far off what EEVEE shows, so reading them fails the bound.
+    _, b_own, _, _ = compare(own, tam)
+    control = _per_half(b_own, b_tam, mask)
+    print(f"control: TAM against the spheres' own materials {control[0]:.4f}, {control[1]:.4f}")
+    assert min(control) > 4 * MAX_ERROR
+
+
+DIFFUSE_HIDDEN = (
+    TOP_VIEW
+    + r"""
+white = bpy.data.materials.new("white")
+compat.use_node_tree(white)
+white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+for x in (-1.35, 1.35):
+    low_poly_sphere(x, white)
+top = next(o for o in scene.objects if o.type == "LIGHT")  # the sun straight above
+top.visible_diffuse = False
+add_sun(theta=math.radians(55.0), phi=math.radians(90.0), energy=2.0)  # from the side, seen
+ee, tam = render_both("diffuse_hidden")
+# The control: the sun above giving diffuse light, what the tone took before.
+top.visible_diffuse = True
+scene.render.engine = EEVEE
+emit([ee, tam, render_png(f"{out}/diffuse_shown_eevee.png")])
+"""
+)
+
+
+def test_light_hidden_from_diffuse_rays_gives_no_tone(tmp_path, blender_user_dirs):
+    """The sun straight above hidden from diffuse rays, a second sun from the side seen.  Measured here:
+    per object 0.031, 0.023; the control 0.403, 0.403.  With the hidden sun's light taken (the fix
+    reverted) the tone was 0.424 and 0.414 off EEVEE's (TAM 0.876 where EEVEE shows 0.457).
+    """
+    ee, tam, shown = run_bpy(
+        DIFFUSE_HIDDEN, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs
+    ).result
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object {errors[0]:.4f}, {errors[1]:.4f}")
+    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
+    assert max(errors) <= MAX_ERROR, errors
+    # Control: with the sun above giving diffuse light EEVEE is far off, so taking it fails the bound.
+    _, b_shown, _, _ = compare(shown, tam)
+    control = _per_half(b_shown, b_tam, mask)
+    print(f"control: TAM against EEVEE with the sun above seen {control[0]:.4f}, {control[1]:.4f}")
+    assert min(control) > 4 * MAX_ERROR
+
+
+WORLD_OVERRIDE = (
+    TOP_VIEW
+    + r"""
+def plain_world(name, grey):
+    w = bpy.data.worlds.new(name)
+    w.color = (grey, grey, grey)
+    compat.use_node_tree(w)
+    w.node_tree.nodes["Background"].inputs[0].default_value = (grey, grey, grey, 1.0)
+    return w
+
+
+white = bpy.data.materials.new("white")
+compat.use_node_tree(white)
+white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+for x in (-1.35, 1.35):
+    low_poly_sphere(x, white)
+sun = next(o for o in scene.objects if o.type == "LIGHT")
+sun.rotation_euler = (math.radians(70.0), 0.0, 0.0)  # low: much of each sphere has the world alone
+sun.data.energy = 1.5
+scene.world = plain_world("dark", 0.0)
+bpy.context.view_layer.world_override = plain_world("grey", 0.35)
+ee, tam = render_both("world_override")
+# The control: the scene's own (black) world, what the tone read before.
+bpy.context.view_layer.world_override = None
+scene.render.engine = EEVEE
+emit([ee, tam, render_png(f"{out}/world_own_eevee.png")])
+"""
+)
+
+
+def test_view_layer_world_override_lights_the_tone(tmp_path, blender_user_dirs):
+    """The view layer's World Override (grey 0.35) in place of the scene's black world, under a low sun.
+    Measured here: per object 0.020, 0.020; the control 0.404, 0.403.  With the scene's world read (the
+    fix reverted) the tone was 0.402 and 0.395 off EEVEE's (TAM 0.331 where EEVEE shows 0.729).
+    """
+    ee, tam, own = run_bpy(WORLD_OVERRIDE, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs).result
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object {errors[0]:.4f}, {errors[1]:.4f}")
+    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
+    assert max(errors) <= MAX_ERROR, errors
+    # Control: the scene's own world is far off what EEVEE shows, so reading it fails the bound.
+    _, b_own, _, _ = compare(own, tam)
+    control = _per_half(b_own, b_tam, mask)
+    print(f"control: TAM against EEVEE lit by the scene's world {control[0]:.4f}, {control[1]:.4f}")
+    assert min(control) > 4 * MAX_ERROR
+
+
+EDIT_MODE = (
+    TOP_VIEW
+    + r"""
+white = bpy.data.materials.new("white")
+compat.use_node_tree(white)
+white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+low_poly_sphere(-1.35, white)
+edited = low_poly_sphere(1.35, white)
+bpy.ops.object.select_all(action="DESELECT")
+edited.select_set(True)
+bpy.context.view_layer.objects.active = edited
+bpy.ops.object.mode_set(mode="EDIT")  # as a file saved in Edit Mode opens
+mode = edited.mode
+ee, tam = render_both("edit_mode")
+emit([ee, tam, mode])
+"""
+)
+
+
+def test_mesh_in_edit_mode_is_drawn(tmp_path, blender_user_dirs):
+    """A file saved in Edit Mode opens so (3 of the 33 public files from 2.59 to 4.0 looked at): the
+    evaluated mesh of the object being edited reads as empty, and the engine drew nothing of it where
+    EEVEE draws it.  Measured here: per object 0.022, 0.020; with the fix reverted the edited sphere had
+    no pixel (0.762 off EEVEE's tone, the film left transparent).
+    """
+    ee, tam, mode = run_bpy(EDIT_MODE, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs).result
+    assert mode == "EDIT"
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object (object mode, edit mode) {errors[0]:.4f}, {errors[1]:.4f}")
+    assert max(errors) <= MAX_ERROR, errors
+    # The edited sphere is drawn: the engine's alpha covers EEVEE's surface on its half.
+    alpha = read_png(tam)[..., 3] > 250
+    half = mask.shape[1] // 2
+    covered = float(alpha[:, half:][mask[:, half:]].mean())
+    print(f"edited sphere: {covered:.3f} of EEVEE's surface drawn")
+    assert covered > 0.95
+
+
+COLLAPSED_UVS = (
+    TOP_VIEW
+    + r"""
+import bmesh
+
+white = bpy.data.materials.new("white")
+compat.use_node_tree(white)
+white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+sun = next(o for o in scene.objects if o.type == "LIGHT")
+sun.rotation_euler = (math.radians(40.0), 0.0, 0.0)  # mid tones, where a TAM is mostly paper
+mapped = low_poly_sphere(-1.35, white)
+collapsed = low_poly_sphere(1.35, white)
+# A map a script or importer added and never filled: every corner at (0, 0).
+for layer in list(collapsed.data.uv_layers):
+    collapsed.data.uv_layers.remove(layer)
+bm = bmesh.new()
+bm.from_mesh(collapsed.data)
+bm.loops.layers.uv.new("UVMap")
+bm.to_mesh(collapsed.data)
+bm.free()
+uv = np.zeros(len(collapsed.data.loops) * 2, np.float32)
+collapsed.data.uv_layers.active.data.foreach_get("uv", uv)
+ee, tam = render_both("collapsed_uvs")
+# The control: the collapsed map hatched as it is (the fallback off; the corners moved, so that the mesh's
+# arrays are read again rather than kept from the frame before).
+from tam_hatching.render import mesh_batches
+
+mesh_batches.MAX_COLLAPSED_UV_SHARE = 2.0
+collapsed.data.uv_layers.active.data.foreach_set("uv", np.full(len(uv), 0.5, np.float32))
+as_mapped = render_png(f"{out}/collapsed_as_mapped_tam.png")
+emit([ee, tam, float(np.abs(uv).max()), as_mapped])
+"""
+)
+
+
+def test_collapsed_uv_map_keeps_the_tone(tmp_path, blender_user_dirs):
+    """A UV map with every corner at one point samples one texel of the TAM across each face: paper at
+    most tones, where EEVEE shades.  Such a mesh is hatched as one without a UV map (a box projection,
+    lapped patches on render).  Found in a public 2.80 file: a sword extruded from the default cube, 44
+    of its 47 faces without UV area, 0.109 lighter than EEVEE (one sun above, white), 0.002 now.
+    Measured here: per object (mapped, collapsed) 0.020, 0.023; the control 0.020, 0.229, as with the fix
+    reverted (TAM 0.753 where EEVEE shows 0.636 over the frame).
+    """
+    ee, tam, uv_max, as_mapped = run_bpy(
+        COLLAPSED_UVS, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs
+    ).result
+    assert uv_max == 0.0  # the map is there, collapsed
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object (mapped, collapsed) {errors[0]:.4f}, {errors[1]:.4f}")
+    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
+    assert max(errors) <= MAX_ERROR, errors
+    # Control: hatched through the collapsed map, the sphere is far off EEVEE and fails the bound.
+    _, _, b_as_mapped, _ = compare(ee, as_mapped)
+    control = _per_half(b_ee, b_as_mapped, mask)
+    print(f"control: the collapsed map hatched as it is {control[0]:.4f}, {control[1]:.4f}")
+    assert control[0] <= MAX_ERROR and control[1] > 4 * MAX_ERROR
