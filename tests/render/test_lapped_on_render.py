@@ -332,8 +332,8 @@ add_sun(theta=math.radians(50), phi=math.radians(30))
 bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
 torus = bpy.context.object
 bpy.ops.object.shade_smooth()
-for d in torus.data.uv_layers[0].data:  # collapsed onto a line, as a map left over from modelling can be
-    d.uv.y = 0.0
+for d in torus.data.uv_layers[0].data:  # squashed 100 to 1 (a map collapsed outright is taken as none)
+    d.uv.y *= 0.01
 torus.tam_hatching.tam = tam
 torus.tam_hatching.stroke_scale = 4.0
 r = {"directions": principal_directions(torus, step).tolist()}
@@ -360,8 +360,8 @@ def test_a_stretched_uv_map_is_drawn_through_lapped_patches(tmp_path, tmp_path_f
     print({k: round(v, 2) for k, v in figures.items()})
     assert "'Torus': its UV map is stretched more than 8 to 1 over 100% of the surface" in run.stdout
     assert figures["stretched"] <= 15.0  # as the torus without a UV map (test above)
-    # The collapsed map drawn: every stroke drawn out into a line around the whole tube, so the strokes'
-    # ends (the darkness' change along them against across them) fall: 0.221 against the patches' 0.303.
+    # The squashed map drawn: every stroke drawn out into a line around the tube, so the strokes' ends (the
+    # darkness' change along them against across them) fall: 0.218 against the patches' 0.303.
     ends = {}
     for k in figures:
         d = darkness(run.result[k])
