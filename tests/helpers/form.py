@@ -45,6 +45,28 @@ def principal_directions(ob, step, torus=True):
     return out_a
 """
 
+# Snippet code (after SCENE_PRELUDE, with `tam` a TAM data-block): the form tests' view, an orthographic
+# camera `cam` of ortho scale ORTHO 45 degrees down at a torus, and add_torus(), a smooth-shaded torus with
+# the TAM and stroke scale 4, its UV map removed (keep_uvs: left), for principal_directions (appended).
+TORUS_VIEW = (
+    r"""
+ORTHO = 3.0
+cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
+
+
+def add_torus(keep_uvs=False):
+    bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
+    torus = bpy.context.object
+    bpy.ops.object.shade_smooth()
+    if not keep_uvs:
+        torus.data.uv_layers.remove(torus.data.uv_layers[0])
+    torus.tam_hatching.tam = tam
+    torus.tam_hatching.stroke_scale = 4.0
+    return torus
+"""
+    + PRINCIPAL_DIRECTIONS
+)
+
 
 def tensor(d: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The darkness' structure tensor (Jxx, Jxy, Jyy) averaged over a Gaussian of sigma px."""

@@ -27,18 +27,11 @@ tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.a
 setup_render(res=res, tone_from="SCENE")
 scene.render.film_transparent = True
 tam = load_tam(tam_path)
-ORTHO = 3.0
-cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
-add_sun(theta=math.radians(50), phi=math.radians(30), energy=2.0)
 """
-    + form.PRINCIPAL_DIRECTIONS
+    + form.TORUS_VIEW
     + r"""
-bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
-torus = bpy.context.object
-bpy.ops.object.shade_smooth()
-torus.data.uv_layers.remove(torus.data.uv_layers[0])
-torus.tam_hatching.tam = tam
-torus.tam_hatching.stroke_scale = 4.0
+add_sun(theta=math.radians(50), phi=math.radians(30), energy=2.0)
+torus = add_torus()
 torus.tam_hatching.tile_variation = False  # the group has no tile patches: the same tiling as the engine
 m = bpy.data.materials.new("white")
 compat.use_node_tree(m)
@@ -150,18 +143,11 @@ tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.a
 setup_render(res=res, tone_from="SCENE")
 scene.render.film_transparent = True
 tam = load_tam(tam_path)
-ORTHO = 3.0
-cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
-add_sun(theta=math.radians(50), phi=math.radians(30), energy=2.0)
 """
-    + form.PRINCIPAL_DIRECTIONS
+    + form.TORUS_VIEW
     + r"""
-bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
-torus = bpy.context.object
-bpy.ops.object.shade_smooth()
-torus.data.uv_layers.remove(torus.data.uv_layers[0])
-torus.tam_hatching.tam = tam
-torus.tam_hatching.stroke_scale = 4.0
+add_sun(theta=math.radians(50), phi=math.radians(30), energy=2.0)
+torus = add_torus()
 torus.tam_hatching.tile_variation = False
 m = bpy.data.materials.new("white")
 compat.use_node_tree(m)

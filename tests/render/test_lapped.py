@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
-from helpers.form import PRINCIPAL_DIRECTIONS, angle_error, disorder_map, grid, hatched, interior
+from helpers.form import TORUS_VIEW, angle_error, disorder_map, grid, hatched, interior
 from helpers.render_scene import SCENE_PRELUDE, darkness, tam_file
 
 pytestmark = pytest.mark.blender
@@ -22,13 +22,13 @@ STEP = 4  # px between the grid pixels measured
 
 FORM = (
     SCENE_PRELUDE
-    + PRINCIPAL_DIRECTIONS
     + r"""
 tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
 setup_render(res=res)
 tam = load_tam(tam_path)
-ORTHO = 3.0
-cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
+"""
+    + TORUS_VIEW
+    + r"""
 add_sun(theta=math.radians(50), phi=math.radians(30))
 
 
@@ -55,12 +55,7 @@ def uv_scale(ob, k):
 
 
 res_out = {}
-bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
-torus = bpy.context.object
-bpy.ops.object.shade_smooth()
-torus.data.uv_layers.remove(torus.data.uv_layers[0])
-torus.tam_hatching.tam = tam
-torus.tam_hatching.stroke_scale = 4.0
+torus = add_torus()
 res_out["directions"] = principal_directions(torus, int(sys.argv[4])).tolist()
 res_out["torus lapped unwrap"] = unwrap(torus, "LAPPED")
 res_out["torus lapped"] = render_png(f"{out}/torus_lapped.png")

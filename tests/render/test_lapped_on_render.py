@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
-from helpers.form import PRINCIPAL_DIRECTIONS, angle_error, grid, hatched, interior, stroke_end_maps
+from helpers.form import TORUS_VIEW, angle_error, grid, hatched, interior, stroke_end_maps
 from helpers.render_scene import SCENE_PRELUDE, darkness, read_png, tam_file
 
 pytestmark = pytest.mark.blender
@@ -23,7 +23,6 @@ STEP = 4  # px between the grid pixels measured
 
 TORUS = (
     SCENE_PRELUDE
-    + PRINCIPAL_DIRECTIONS
     + r"""
 import os
 import time
@@ -32,15 +31,11 @@ from tam_hatching.render import mesh_batches
 tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 setup_render(res=res)
 tam = load_tam(tam_path)
-ORTHO = 3.0
-cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
+"""
+    + TORUS_VIEW
+    + r"""
 add_sun(theta=math.radians(50), phi=math.radians(30))
-bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
-torus = bpy.context.object
-bpy.ops.object.shade_smooth()
-torus.data.uv_layers.remove(torus.data.uv_layers[0])
-torus.tam_hatching.tam = tam
-torus.tam_hatching.stroke_scale = 4.0
+torus = add_torus()
 
 
 def state(mesh):
@@ -321,21 +316,17 @@ def test_patches_stop_at_a_flat_shaded_cubes_edges(tmp_path, tmp_path_factory, b
 
 STRETCHED = (
     SCENE_PRELUDE
-    + PRINCIPAL_DIRECTIONS
     + r"""
 tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 setup_render(res=res)
 tam = load_tam(tam_path)
-ORTHO = 3.0
-cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
+"""
+    + TORUS_VIEW
+    + r"""
 add_sun(theta=math.radians(50), phi=math.radians(30))
-bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
-torus = bpy.context.object
-bpy.ops.object.shade_smooth()
+torus = add_torus(keep_uvs=True)
 for d in torus.data.uv_layers[0].data:  # squashed 100 to 1 (a map collapsed outright is taken as none)
     d.uv.y *= 0.01
-torus.tam_hatching.tam = tam
-torus.tam_hatching.stroke_scale = 4.0
 r = {"directions": principal_directions(torus, step).tolist()}
 r["stretched"] = render_png(f"{out}/stretched.png")
 torus.tam_hatching.uv_map = torus.data.uv_layers[0].name  # the control: the map named, so drawn

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
-from helpers.form import PRINCIPAL_DIRECTIONS, angle_error, grid, hatched, interior
+from helpers.form import TORUS_VIEW, angle_error, grid, hatched, interior
 from helpers.render_scene import SCENE_PRELUDE, darkness, read_png, tam_file
 
 pytestmark = pytest.mark.blender
@@ -20,7 +20,6 @@ STEP = 4
 
 VIEWPORTS = (
     SCENE_PRELUDE
-    + PRINCIPAL_DIRECTIONS
     + r"""
 import time
 import gpu
@@ -29,15 +28,11 @@ from tam_hatching.render import lapped_on_render, mesh_batches, rendered_viewpor
 tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
 setup_render(res=res)
 tam = load_tam(tam_path)
-ORTHO = 3.0
-cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
+"""
+    + TORUS_VIEW
+    + r"""
 add_sun(theta=math.radians(50), phi=math.radians(30))
-bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
-torus = bpy.context.object
-bpy.ops.object.shade_smooth()
-torus.data.uv_layers.remove(torus.data.uv_layers[0])
-torus.tam_hatching.tam = tam
-torus.tam_hatching.stroke_scale = 4.0
+torus = add_torus()
 
 
 def state_of(mesh):

@@ -77,6 +77,14 @@ def low_poly_sphere(x, material):
     return ob
 
 
+def white_material():
+    white = bpy.data.materials.new("white")
+    compat.use_node_tree(white)
+    white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
+    white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+    return white
+
+
 def render_both(name):
     scene.render.engine = EEVEE
     ee = render_png(f"{out}/{name}_eevee.png")
@@ -140,6 +148,28 @@ def _per_half(b_ee: np.ndarray, b_tam: np.ndarray, mask: np.ndarray) -> list[flo
         m[:, cols] = mask[:, cols]
         errors.append(float(np.abs(b_ee - b_tam)[m].mean()))
     return errors
+
+
+def _per_object(ee: str, tam: str, what: str = "") -> tuple[list[float], np.ndarray, np.ndarray, np.ndarray]:
+    """The per-object errors of the engine's render against EEVEE's, printed and bounded by MAX_ERROR;
+    with the blurred EEVEE and engine luminance and the surface mask.
+    """
+    err, b_ee, b_tam, mask = compare(ee, tam)
+    errors = _per_half(b_ee, b_tam, mask)
+    print(f"frame error {err:.4f}; per object{what} {errors[0]:.4f}, {errors[1]:.4f}")
+    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
+    assert max(errors) <= MAX_ERROR, errors
+    return errors, b_ee, b_tam, mask
+
+
+def _control_fails(reference: str, tam: str, b_tam: np.ndarray, mask: np.ndarray, what: str) -> None:
+    """The control: the engine's render against EEVEE's of the scene as the tone read it before the fix
+    is off by more than 4 x MAX_ERROR on both objects.
+    """
+    _, b_ref, _, _ = compare(reference, tam)
+    control = _per_half(b_ref, b_tam, mask)
+    print(f"control: TAM against EEVEE {what} {control[0]:.4f}, {control[1]:.4f}")
+    assert min(control) > 4 * MAX_ERROR
 
 
 def test_eevee_output_of_two_gives_the_tone(tmp_path, blender_user_dirs):
@@ -250,10 +280,7 @@ def test_hatch_materials_hatches_the_eevee_output(tmp_path, tmp_path_factory, bl
 MATERIAL_OVERRIDE = (
     TOP_VIEW
     + r"""
-white = bpy.data.materials.new("white")
-compat.use_node_tree(white)
-white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
-white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+white = white_material()
 low_poly_sphere(-1.35, white)
 bare = low_poly_sphere(1.35, white)
 bare.data.materials.clear()  # no slot at all: the override still draws it
@@ -285,25 +312,15 @@ def test_view_layer_material_override_gives_the_tone(tmp_path, blender_user_dirs
     ee, tam, own = run_bpy(
         MATERIAL_OVERRIDE, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs
     ).result
-    err, b_ee, b_tam, mask = compare(ee, tam)
-    errors = _per_half(b_ee, b_tam, mask)
-    print(f"frame error {err:.4f}; per object (white material, no slot) {errors[0]:.4f}, {errors[1]:.4f}")
-    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
-    assert max(errors) <= MAX_ERROR, errors
+    _, _, b_tam, mask = _per_object(ee, tam, " (white material, no slot)")
     # Control: the objects' own materials are far off what EEVEE shows, so reading them fails the bound.
-    _, b_own, _, _ = compare(own, tam)
-    control = _per_half(b_own, b_tam, mask)
-    print(f"control: TAM against the spheres' own materials {control[0]:.4f}, {control[1]:.4f}")
-    assert min(control) > 4 * MAX_ERROR
+    _control_fails(own, tam, b_tam, mask, "of the spheres' own materials")
 
 
 DIFFUSE_HIDDEN = (
     TOP_VIEW
     + r"""
-white = bpy.data.materials.new("white")
-compat.use_node_tree(white)
-white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
-white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+white = white_material()
 for x in (-1.35, 1.35):
     low_poly_sphere(x, white)
 top = next(o for o in scene.objects if o.type == "LIGHT")  # the sun straight above
@@ -326,16 +343,9 @@ def test_light_hidden_from_diffuse_rays_gives_no_tone(tmp_path, blender_user_dir
     ee, tam, shown = run_bpy(
         DIFFUSE_HIDDEN, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs
     ).result
-    err, b_ee, b_tam, mask = compare(ee, tam)
-    errors = _per_half(b_ee, b_tam, mask)
-    print(f"frame error {err:.4f}; per object {errors[0]:.4f}, {errors[1]:.4f}")
-    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
-    assert max(errors) <= MAX_ERROR, errors
+    _, _, b_tam, mask = _per_object(ee, tam)
     # Control: with the sun above giving diffuse light EEVEE is far off, so taking it fails the bound.
-    _, b_shown, _, _ = compare(shown, tam)
-    control = _per_half(b_shown, b_tam, mask)
-    print(f"control: TAM against EEVEE with the sun above seen {control[0]:.4f}, {control[1]:.4f}")
-    assert min(control) > 4 * MAX_ERROR
+    _control_fails(shown, tam, b_tam, mask, "with the sun above seen")
 
 
 WORLD_OVERRIDE = (
@@ -349,10 +359,7 @@ def plain_world(name, grey):
     return w
 
 
-white = bpy.data.materials.new("white")
-compat.use_node_tree(white)
-white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
-white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+white = white_material()
 for x in (-1.35, 1.35):
     low_poly_sphere(x, white)
 sun = next(o for o in scene.objects if o.type == "LIGHT")
@@ -375,25 +382,15 @@ def test_view_layer_world_override_lights_the_tone(tmp_path, blender_user_dirs):
     fix reverted) the tone was 0.402 and 0.395 off EEVEE's (TAM 0.331 where EEVEE shows 0.729).
     """
     ee, tam, own = run_bpy(WORLD_OVERRIDE, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs).result
-    err, b_ee, b_tam, mask = compare(ee, tam)
-    errors = _per_half(b_ee, b_tam, mask)
-    print(f"frame error {err:.4f}; per object {errors[0]:.4f}, {errors[1]:.4f}")
-    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
-    assert max(errors) <= MAX_ERROR, errors
+    _, _, b_tam, mask = _per_object(ee, tam)
     # Control: the scene's own world is far off what EEVEE shows, so reading it fails the bound.
-    _, b_own, _, _ = compare(own, tam)
-    control = _per_half(b_own, b_tam, mask)
-    print(f"control: TAM against EEVEE lit by the scene's world {control[0]:.4f}, {control[1]:.4f}")
-    assert min(control) > 4 * MAX_ERROR
+    _control_fails(own, tam, b_tam, mask, "lit by the scene's world")
 
 
 EDIT_MODE = (
     TOP_VIEW
     + r"""
-white = bpy.data.materials.new("white")
-compat.use_node_tree(white)
-white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
-white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+white = white_material()
 low_poly_sphere(-1.35, white)
 edited = low_poly_sphere(1.35, white)
 bpy.ops.object.select_all(action="DESELECT")
@@ -415,10 +412,7 @@ def test_mesh_in_edit_mode_is_drawn(tmp_path, blender_user_dirs):
     """
     ee, tam, mode = run_bpy(EDIT_MODE, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs).result
     assert mode == "EDIT"
-    err, b_ee, b_tam, mask = compare(ee, tam)
-    errors = _per_half(b_ee, b_tam, mask)
-    print(f"frame error {err:.4f}; per object (object mode, edit mode) {errors[0]:.4f}, {errors[1]:.4f}")
-    assert max(errors) <= MAX_ERROR, errors
+    _, _, _, mask = _per_object(ee, tam, " (object mode, edit mode)")
     # The edited sphere is drawn: the engine's alpha covers EEVEE's surface on its half.
     alpha = read_png(tam)[..., 3] > 250
     half = mask.shape[1] // 2
@@ -432,10 +426,7 @@ COLLAPSED_UVS = (
     + r"""
 import bmesh
 
-white = bpy.data.materials.new("white")
-compat.use_node_tree(white)
-white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
-white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
+white = white_material()
 sun = next(o for o in scene.objects if o.type == "LIGHT")
 sun.rotation_euler = (math.radians(40.0), 0.0, 0.0)  # mid tones, where a TAM is mostly paper
 mapped = low_poly_sphere(-1.35, white)
@@ -475,11 +466,7 @@ def test_collapsed_uv_map_keeps_the_tone(tmp_path, blender_user_dirs):
         COLLAPSED_UVS, args=[str(tmp_path), str(RES)], user_dirs=blender_user_dirs
     ).result
     assert uv_max == 0.0  # the map is there, collapsed
-    err, b_ee, b_tam, mask = compare(ee, tam)
-    errors = _per_half(b_ee, b_tam, mask)
-    print(f"frame error {err:.4f}; per object (mapped, collapsed) {errors[0]:.4f}, {errors[1]:.4f}")
-    print(f"EEVEE mean {b_ee[mask].mean():.3f}, TAM mean {b_tam[mask].mean():.3f}")
-    assert max(errors) <= MAX_ERROR, errors
+    _, b_ee, _, mask = _per_object(ee, tam, " (mapped, collapsed)")
     # Control: hatched through the collapsed map, the sphere is far off EEVEE and fails the bound.
     _, _, b_as_mapped, _ = compare(ee, as_mapped)
     control = _per_half(b_ee, b_as_mapped, mask)
