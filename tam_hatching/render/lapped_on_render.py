@@ -284,8 +284,10 @@ def stretched_uv(obj: Any, settings: Any) -> float | None:
     layer = mesh_batches.uv_layer(mesh, "")
     if layer is None:
         return None
-    share = mesh_batches.uv_stretch(mesh, layer)
-    return share if share > mesh_batches.STRETCHED_SHARE else None
+    share, collapsed = mesh_batches.uv_stretch(mesh, layer)
+    # A map collapsed over much of the mesh is drawn as none (mesh_batches.mesh_arrays): so it is here.
+    stretched = share > mesh_batches.STRETCHED_SHARE or collapsed > mesh_batches.MAX_COLLAPSED_UV_SHARE
+    return share if stretched else None
 
 
 def applies(obj: Any, scene: Any) -> bool:

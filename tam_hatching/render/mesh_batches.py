@@ -457,16 +457,17 @@ _DENSITY_NOTES: dict[tuple, list[str]] = {}
 # box's and Suzanne's.
 STRETCH_LIMIT = 8.0
 STRETCHED_SHARE = 0.25
-_STRETCH: dict[tuple, float] = {}
+_STRETCH: dict[tuple, tuple[float, float]] = {}
 
 
-def uv_stretch(mesh: Any, layer: Any) -> float:
-    """The share of a mesh's area its UV map ``layer`` stretches past STRETCH_LIMIT (mesh_geometry's
-    uv_stretched_share); cached by the UVs' and positions' content, as panels redraw often.
+def uv_stretch(mesh: Any, layer: Any) -> tuple[float, float]:
+    """The shares of a mesh's area its UV map ``layer`` stretches past STRETCH_LIMIT (mesh_geometry's
+    uv_stretched_share) and collapses (``collapsed_uv_share``); cached by the UVs' and positions' content,
+    as panels redraw often.
     """
     n_loops = len(mesh.loops)
     if n_loops == 0 or len(mesh.polygons) == 0:
-        return 0.0
+        return 0.0, 0.0
     uvs = _corner_uvs(layer, n_loops)
     co = np.empty(len(mesh.vertices) * 3, np.float32)
     mesh.vertices.foreach_get("co", co)
@@ -480,12 +481,14 @@ def uv_stretch(mesh: Any, layer: Any) -> float:
         mesh.loop_triangles.foreach_get("vertices", verts)
         loops = np.empty(n_tri * 3, np.int64)
         mesh.loop_triangles.foreach_get("loops", loops)
-        share = uv_stretched_share(
-            co.reshape(-1, 3)[verts.reshape(-1, 3)], uvs[loops.reshape(-1, 3)], STRETCH_LIMIT
-        )
+        corners = co.reshape(-1, 3)[verts.reshape(-1, 3)]
+        loops = loops.reshape(-1, 3)
+        share = uv_stretched_share(corners, uvs[loops], STRETCH_LIMIT)
+        tris = np.arange(3 * n_tri).reshape(-1, 3)
+        collapsed = collapsed_uv_share(corners.reshape(-1, 3), uvs[loops].reshape(-1, 2), tris)
         if len(_STRETCH) > 64:
             _STRETCH.clear()
-        _STRETCH[key] = share
+        _STRETCH[key] = (share, collapsed)
     return _STRETCH[key]
 
 
