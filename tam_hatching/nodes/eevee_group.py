@@ -42,15 +42,16 @@ import bpy
 import numpy as np
 
 from .. import compat
-from ..core import pack
+from ..core import display_curve, pack
 from ..core.generate import DEFAULT_STROKE_SCALE
 from ..render.mesh_batches import LAPPED_ATTRIBUTES
 from ..render.view import STROKE_SIZE_HEIGHT, stroke_size_factor
-from . import view_curve
+from . import tam_images, view_curve
 
 GROUP_KEY = "tam_hatching_eevee"  # on the group: format version; marks the add-on's hatching groups
 SOURCE_KEY = "tam_hatching_source"  # on the group: the TAM carrier node group it was built from (ID)
 TAM_HASH_KEY = "tam_hatching_source_hash"  # on the group: the carrier's content hash it was built from
+LUT_NODE = "Luma Lookup"  # the names of the colour lookup's image nodes start so (not the TAM's images)
 VIEW_KEY = "tam_hatching_view"  # on the group: the view settings its curves were measured with
 DENSITY_PROP = "tam_uv_density"  # on an object: UV units per object unit (what the group's Attribute reads)
 TILE_PROP = (
@@ -306,6 +307,41 @@ def tam_levels(
     return refl
 
 
+def _luma_lookup(b: _Builder, lin: Any, image: Any) -> Any:
+    """The colour lookup of the display luma at scene-linear colour ``lin``, as lib_tone.glsl's
+    display_luma reads it: log-spaced per channel, trilinear (bilinear within a blue slice of the image,
+    tam_images.lut_image, then between the two slices).
+    """
+    n = display_curve.LUT_N
+    lo, hi = display_curve.LUT_LOG2
+    k = (n - 1) / (hi - lo)
+    sep = b.node("ShaderNodeSeparateXYZ")
+    b.feed(sep.inputs[0], lin)
+    pr, pg, pb = (
+        b.math(
+            "MINIMUM",
+            b.math("MULTIPLY_ADD", b.math("LOGARITHM", b.math("MAXIMUM", c, 2.0**lo), 2.0), k, -lo * k),
+            n - 1.0,
+        )
+        for c in sep.outputs[:3]
+    )
+    b0 = b.math("MINIMUM", b.math("FLOOR", pb), n - 2.0)
+    f = b.math("SUBTRACT", pb, b0)
+    u0 = b.math("MULTIPLY", b.math("ADD", b.math("MULTIPLY_ADD", b0, float(n), pr), 0.5), 1.0 / (n * n))
+    v = b.math("MULTIPLY", b.math("ADD", pg, 0.5), 1.0 / n)
+    vals = []
+    for i, u in enumerate((u0, b.math("ADD", u0, 1.0 / n))):
+        co = b.node("ShaderNodeCombineXYZ")
+        b.feed(co.inputs[0], u)
+        b.feed(co.inputs[1], v)
+        tex = b.node("ShaderNodeTexImage", name=f"{LUT_NODE} {i}", interpolation="Linear", extension="EXTEND")
+        tex.image = image
+        b.feed(tex.inputs["Vector"], co.outputs[0])
+        vals.append(tex.outputs["Color"])  # grey: any weights of its channels read the value
+    corr = b.math("MULTIPLY_ADD", b.math("SUBTRACT", vals[1], vals[0]), f, vals[0])
+    return b.math("SUBTRACT", corr, tam_images.LUT_OFFSET)
+
+
 def build(
     ng: Any,
     atlases: list[pack.AtlasLevel],
@@ -313,8 +349,11 @@ def build(
     curve: view_curve.ViewCurve,
     scene: Any,
     is_color: bool,
+    lut_image: Any = None,
 ) -> Any:
-    """(Re)build the inside of a hatching group; its interface, and so the links to it, stay as they are."""
+    """(Re)build the inside of a hatching group; its interface, and so the links to it, stay as they are.
+    ``lut_image``: tam_images.lut_image of ``curve.luma_lut`` (None: the grey curve per channel alone).
+    """
     if ng.animation_data is not None:
         for fc in list(ng.animation_data.drivers):
             ng.animation_data.drivers.remove(fc)
@@ -336,7 +375,10 @@ def build(
     b.feed(fwd.inputs["Color"], gam.outputs[0])
     lum = b.node("ShaderNodeRGBToBW")
     b.feed(lum.inputs[0], fwd.outputs[0])
-    intensity = b.math("MINIMUM", lum.outputs[0], 1.0)
+    shown = lum.outputs[0]
+    if lut_image is not None:  # where the view mixes channels, as the engine's display_luma
+        shown = b.math("ADD", shown, _luma_lookup(b, lin, lut_image))
+    intensity = b.math("MINIMUM", shown, 1.0)
     d = b.math("SUBTRACT", 1.0, b.math("POWER", b.math("MAXIMUM", intensity, 0.0), gin.outputs["Tone Gamma"]))
     d = b.math(
         "MULTIPLY_ADD",

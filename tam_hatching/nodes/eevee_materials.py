@@ -69,7 +69,11 @@ def _tam_for(obj: Any, scene: Any) -> tuple[Tam, Any, str, str]:
 def _group_images(ng: Any) -> list[Any]:
     by_size: dict[int, Any] = {}
     for node in ng.nodes:
-        if node.bl_idname == "ShaderNodeTexImage" and node.image is not None:
+        if (
+            node.bl_idname == "ShaderNodeTexImage"
+            and node.image is not None
+            and not node.name.startswith(eevee_group.LUT_NODE)
+        ):
             by_size[node.image.size[1]] = node.image
     return [by_size[k] for k in sorted(by_size, reverse=True)]
 
@@ -100,7 +104,12 @@ def ensure_group(tam: Tam, carrier: Any, name: str, key: str, scene: Any) -> Any
             ng[HAD_SOURCE_KEY] = True
         ng[NAME_KEY] = name
     images = tam_images.level_images(tam, name, key, atlases, _group_images(ng))
-    eevee_group.build(ng, atlases, images, view_curve.measure(scene), scene, tam.is_color)
+    curve = view_curve.measure(scene)
+    lut = None
+    if curve.luma_lut is not None:
+        old = next((nd.image for nd in ng.nodes if nd.name.startswith(eevee_group.LUT_NODE)), None)
+        lut = tam_images.lut_image(curve.luma_lut, old if old is not None and old.library is None else None)
+    eevee_group.build(ng, atlases, images, curve, scene, tam.is_color, lut)
     ng[eevee_group.TAM_HASH_KEY] = key
     return ng
 

@@ -72,3 +72,26 @@ def image_pixels(image: Any) -> np.ndarray:
     px = np.empty(w * h * 4, np.float32)
     image.pixels.foreach_get(px)
     return np.rint(px.reshape(h, w, 4) * 255.0).astype(np.uint8)
+
+
+LUT_OFFSET = 0.125  # the colour lookup's values are stored as value + LUT_OFFSET (8 bits: 1/255 steps)
+
+
+def lut_image(lut: np.ndarray, image: Any = None) -> Any:
+    """A packed 8-bit image of a colour lookup (N, N, N) indexed [b, g, r] (color_management's
+    luma_correction): N rows (g), N x N columns (r within the slice of b), each value + LUT_OFFSET.
+    Refilled when ``image`` is given; the group reads it with eevee_group's lookup.
+    """
+    n = lut.shape[0]
+    flat = np.transpose(lut, (1, 0, 2)).reshape(n, n * n)  # [g, b * n + r]
+    v = np.clip(flat + LUT_OFFSET, 0.0, 1.0).astype(np.float32)
+    rgba = np.stack([v, v, v, np.ones_like(v)], axis=-1)
+    if image is not None and tuple(image.size) != (n * n, n):
+        image.scale(n * n, n)
+    if image is None:
+        image = bpy.data.images.new("TAM luma lookup", n * n, n, alpha=True, float_buffer=False)
+    image.colorspace_settings.name = "Non-Color"
+    image.alpha_mode = "NONE"
+    image.pixels.foreach_set(rgba.ravel())
+    image.pack()
+    return image

@@ -27,6 +27,9 @@ class ViewCurve:
     display: np.ndarray
     y_max: float
     key: tuple  # the view settings measured
+    # The colour lookup of the display luma (color_management.luma_correction), where the view mixes
+    # channels (AgX); None: the grey curve per channel is the luma.
+    luma_lut: np.ndarray | None = None
 
 
 def settings_key(scene: Any) -> tuple:
@@ -38,4 +41,4 @@ def measure(scene: Any) -> ViewCurve:
     y_max = max(float(curve.white()), 1e-3)
     xs = np.linspace(0.0, 1.0, SAMPLES)
     display = np.maximum.accumulate(curve.forward(y_max * xs**POWER))
-    return ViewCurve(xs, display, y_max, settings_key(scene))
+    return ViewCurve(xs, display, y_max, settings_key(scene), color_management.luma_correction(scene))

@@ -11,6 +11,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
@@ -75,15 +77,21 @@ def links_of(mat):
 )
 
 
-def tone_error(path: str, reference: str, mask: np.ndarray) -> float:
+def luma_darkness(path: str) -> np.ndarray:
+    """1 - the display luma (Rec. 709) of a render: the tone a coloured surface shows."""
+    return 1.0 - read_png(path)[..., :3].astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722]) / 255.0
+
+
+def tone_error(path: str, reference: str, mask: np.ndarray, of: Callable = darkness) -> float:
     """Mean |blurred darkness difference| over the mask; the blur is normalised by the blurred mask, so
-    what lies off the surfaces (background, other engines' paper) does not leak in.
+    what lies off the surfaces (background, other engines' paper) does not leak in.  ``of``: the darkness
+    of a render (default: of its channels' mean; luma_darkness for colours).
     """
     sigma = 0.015 * mask.shape[1]
     m = mask.astype(np.float64)
     norm = np.maximum(blur(m, sigma), 1e-6)
-    a = blur(darkness(path) * m, sigma) / norm
-    b = blur(darkness(reference) * m, sigma) / norm
+    a = blur(of(path) * m, sigma) / norm
+    b = blur(of(reference) * m, sigma) / norm
     return float(np.abs(a - b)[mask].mean())
 
 
@@ -178,6 +186,74 @@ def test_eevee_tone_matches_unhatched_agx(tmp_path, tmp_path_factory, blender_us
     assert plain <= 0.045  # 0.034 measured
     # Paper is white under AgX too (AgX shows scene-linear 1.0 as grey).
     assert read_png(paths["hatched"])[..., :3][mask].max() == 255
+
+
+SATURATED = (
+    EEVEE_PRELUDE
+    + r"""
+from tam_hatching.nodes import view_curve
+tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
+setup_eevee(res=res, view="AgX")
+world = bpy.data.worlds.new("grey")
+world.color = (0.1, 0.1, 0.1)
+scene.world = world
+tam = load_tam(tam_path)
+bpy.ops.mesh.primitive_uv_sphere_add(segments=32, ring_count=16, radius=1.0, location=(0, 0, 1))
+bpy.ops.object.shade_smooth()
+sphere = bpy.context.object
+bpy.ops.mesh.primitive_plane_add(size=8)
+floor = bpy.context.object
+for ob, colour in ((sphere, (0.8, 0.02, 0.02, 1.0)), (floor, (0.05, 0.7, 0.05, 1.0))):
+    ob.tam_hatching.tam = tam
+    ob.tam_hatching.stroke_scale = 4.0
+    ob.tam_hatching.tile_variation = False
+    white_material(ob, color=colour)
+aim_sun(add_sun(energy=5.0), (0.3, 0.5, -0.8))
+add_camera(location=(0, -7, 3.5), rotation=(math.radians(68), 0, 0))
+paths = {"plain": render_png(f"{out}/plain.png")}
+floor.hide_render = True
+paths["sphere"] = render_png(f"{out}/sphere.png")
+floor.hide_render = False
+hatch([sphere, floor])
+paths["hatched"] = render_png(f"{out}/hatched.png")
+paths["lookup nodes"] = sum(
+    n.name.startswith(eevee_group.LUT_NODE) for g in bpy.data.node_groups for n in g.nodes
+)
+# The control: the group built without the colour lookup (the grey curve per channel alone).
+view_curve.color_management.luma_correction = lambda scene: None
+for g in bpy.data.node_groups:
+    if eevee_group.VIEW_KEY in g:
+        g[eevee_group.VIEW_KEY] = "measured again"
+hatch([sphere, floor])
+paths["without lookup"] = render_png(f"{out}/without.png")
+emit(paths)
+"""
+)
+
+
+@pytest.mark.slow
+def test_eevee_saturated_colours_under_agx_read_the_colour_lookup(
+    tmp_path, tmp_path_factory, blender_user_dirs
+):
+    """A red sphere on a green floor under AgX, which mixes the channels: the group adds the engine's
+    colour lookup of the display luma to the grey curve per channel, so each object's tone is EEVEE's.
+    """
+    tam = tam_file(tmp_path_factory, style="stipple")
+    run = run_bpy(SATURATED, args=[str(tam), str(tmp_path), "256"], user_dirs=blender_user_dirs)
+    paths = run.result
+    assert paths["lookup nodes"] == 2
+    surface = read_png(paths["plain"])[..., 3] == 255
+    sphere = read_png(paths["sphere"])[..., 3] == 255
+    errors = {}
+    for name in ("hatched", "without lookup"):
+        errors[name] = [
+            tone_error(paths[name], paths["plain"], m, of=luma_darkness) for m in (sphere, surface & ~sphere)
+        ]
+    print({k: [round(e, 4) for e in v] for k, v in errors.items()})
+    # Measured: sphere 0.034, floor 0.030; the grey curve alone (the control) 0.078, 0.049.
+    assert max(errors["hatched"]) <= 0.045
+    assert max(errors["without lookup"]) > 0.06
+    assert all(a < b for a, b in zip(errors["hatched"], errors["without lookup"], strict=True))
 
 
 OBJECT_OFFSET = (
