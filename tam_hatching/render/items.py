@@ -94,6 +94,7 @@ class ObjectShading:
     slot_lamp_share: np.ndarray | None = None  # (k,) share of the lamps' light shown, None: all
     texture: scene_shading.Texture = scene_shading.NO_TEXTURE
     notes: list[str] | None = None
+    own: bool = False  # a note names the object: not shared with others of its materials (shared_shading)
 
 
 def object_shading(obj: Any, s: Any, override: Any = None) -> ObjectShading:
@@ -127,7 +128,28 @@ def object_shading(obj: Any, s: Any, override: Any = None) -> ObjectShading:
         else:
             # One texture per object: the others' slots take their tint alone.
             out.notes.append(f"object '{obj.name}': only one base-colour texture is looked up per object")
+            out.own = True
     return out
+
+
+def shared_shading(memo: dict, obj: Any, s: Any, override: Any = None) -> ObjectShading:
+    """``object_shading``, one for all the objects of a frame with the same slot materials and the same
+    settings it reads (``memo``: the frame's, by those): linked duplicates read their materials once, and
+    the drawer keys their ObjectData by the one shading's arrays (``drawer._HashMemo``).  Not to be changed
+    in place.
+    """
+    mats = surfaces.slot_materials(obj, override)[: shaders.MAX_SLOTS]
+    key = (
+        bool(getattr(s, "use_material_tone", True)),
+        s.modulation_image is not None,
+        tuple(m.as_pointer() if m is not None else 0 for m in mats),
+    )
+    hit = memo.get(key)
+    if hit is None:
+        hit = object_shading(obj, s, override)
+        if not hit.own:
+            memo[key] = hit
+    return hit
 
 
 def muv_map(s: Any, shading: ObjectShading | None) -> str:
@@ -248,6 +270,7 @@ def collect_items(
     materials = surfaces.SurfaceCache(override)
     scene_default = cache_call(lambda: scene_default_tam(scene))  # looked up once a frame, when needed
     viewport = depsgraph.mode == "VIEWPORT"
+    shadings: dict[tuple, ObjectShading] = {}  # by materials and settings: valid within this call
     items = []
     for inst in depsgraph.object_instances:
         obj = inst.object
@@ -259,7 +282,7 @@ def collect_items(
         if not any(sf.draw or sf.shadow for sf in slots):
             continue
         s = _settings(obj)
-        shading = object_shading(obj, s, override)
+        shading = shared_shading(shadings, obj, s, override)
         muv = muv_map(s, shading)
         tuv = surfaces.texture_uv_map(slots)
         key = (*key_fn(obj, s), muv, tuv)
