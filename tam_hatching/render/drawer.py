@@ -5,6 +5,7 @@ data, and the render targets kept between frames.
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -297,12 +298,13 @@ class Drawer:
         """
         draws: list[_Draw] = []
         groups: dict[Any, _Draw] = {}
+        shadings: dict[int, tuple[Any, Any]] = {}  # id -> (shading, its arrays' key), for this call
         for it in items:
             args, kwargs, tex, mod, alpha_images, opaque = self._object_args(it, white)
             group = self._instance_group(it) if opaque and self.instancing else None
             if group is not None:
                 shared_kwargs = {**kwargs, "tile_vary": (it.tile_vary[0], 0.0, 0.0, 0.0)}
-                key = (group, id(tex), id(mod), self._ubo_key((_IDENTITY, *args[1:]), shared_kwargs))
+                key = (group, id(tex), id(mod), _group_key(it.shading, args, kwargs, shadings))
                 d = groups.get(key)
                 if d is not None:
                     d.items.append(it)
@@ -543,6 +545,29 @@ def _hashable(value: Any) -> Any:
     if a is None or a.dtype.kind not in "biuf":
         return tuple(_hashable(v) for v in value)
     return (a.dtype.str, a.shape, a.tobytes())
+
+
+def _group_key(shading: Any, args: tuple, kwargs: dict, shadings: dict[int, tuple[Any, Any]]) -> tuple:
+    """What ``_ubo_key((_IDENTITY, *args[1:]), kwargs)`` tells of items of one ``_camera_draws`` with the
+    same TAM textures (their arrays are in the key by the textures' identity): equal for two items just
+    when that key is, but made at the cost of one ``struct.pack`` per item.  The shading's arrays are keyed
+    once per shading object (``shadings``: by identity, holding it; objects with the same materials share
+    one, items.shared_shading).  A tile-varying item's offsets are left out, as the group's packing has it.
+    """
+    hit = shadings.get(id(shading))
+    if hit is None or hit[0] is not shading:
+        names = ("slot_albedo", "slot_add", "slot_emission", "slot_lamp_share")
+        hit = shadings[id(shading)] = (shading, tuple(_hashable(kwargs[n]) for n in names))
+    coords = kwargs["albedo_coords"]
+    floats = (*args[1], *args[2], *args[3], *args[4], kwargs["checker_scale"], kwargs["tile_vary"][0])
+    return (
+        hit[1],
+        struct.pack(f"<{len(floats)}d", *floats),  # exact bits, as _hashable keys numbers
+        kwargs["albedo"],
+        None if coords is None else _hashable(coords),
+        kwargs["octaves"],
+        kwargs["light_mask"],
+    )
 
 
 def _image_texture(image: Any) -> Any | None:
