@@ -83,14 +83,24 @@ class Drawer:
         order.  None when a caster's shadow reads an alpha image (its pixels are not in the key).
         """
         casters = []
+        # What items share (a mesh's arrays, objects' slot surfaces: surfaces.SurfaceCache) is read once,
+        # by identity (held, so not reused within the call).
+        by_slots: dict[int, tuple[Any, tuple]] = {}
+        by_arrays: dict[int, tuple[Any, Any, tuple]] = {}
         for it in items:
-            slots = []
-            for sf in it.slot_surfaces:
-                if sf.shadow and sf.shadow_alpha.src is not None:
-                    return None
-                slots.append((sf.shadow, sf.cull_shadow, surfaces.SlotSurface.alpha_map(sf.shadow_alpha)))
-            ranges = tuple(map(tuple, it.arrays.slot_ranges().tolist()))
-            casters.append((it.arrays.digest(), np.asarray(it.matrix).tobytes(), tuple(slots), ranges))
+            hs = by_slots.get(id(it.slot_surfaces))
+            if hs is None or hs[0] is not it.slot_surfaces:
+                slots = []
+                for sf in it.slot_surfaces:
+                    if sf.shadow and sf.shadow_alpha.src is not None:
+                        return None
+                    slots.append((sf.shadow, sf.cull_shadow, surfaces.SlotSurface.alpha_map(sf.shadow_alpha)))
+                hs = by_slots[id(it.slot_surfaces)] = (it.slot_surfaces, tuple(slots))
+            ha = by_arrays.get(id(it.arrays))
+            if ha is None or ha[0] is not it.arrays:
+                ranges = tuple(map(tuple, it.arrays.slot_ranges().tolist()))
+                ha = by_arrays[id(it.arrays)] = (it.arrays, it.arrays.digest(), ranges)
+            casters.append((ha[1], np.asarray(it.matrix).tobytes(), hs[1], ha[2]))
         views = tuple(
             (np.asarray(v.view).tobytes(), np.asarray(v.proj).tobytes(), v.size) for v in atlas.views
         )
@@ -299,9 +309,10 @@ class Drawer:
         draws: list[_Draw] = []
         groups: dict[Any, _Draw] = {}
         shadings: dict[int, tuple[Any, Any]] = {}  # id -> (shading, its arrays' key), for this call
+        read: dict = {}  # _instance_group's, for this call
         for it in items:
             args, kwargs, tex, mod, alpha_images, opaque = self._object_args(it, white)
-            group = self._instance_group(it) if opaque and self.instancing else None
+            group = self._instance_group(it, read) if opaque and self.instancing else None
             if group is not None:
                 shared_kwargs = {**kwargs, "tile_vary": (it.tile_vary[0], 0.0, 0.0, 0.0)}
                 key = (group, id(tex), id(mod), _group_key(it.shading, args, kwargs, shadings))
@@ -323,17 +334,24 @@ class Drawer:
                 d.obj_ubo = self._object_ubo(args, kwargs)
         return draws
 
-    def _instance_group(self, it: DrawItem) -> tuple | None:
+    def _instance_group(self, it: DrawItem, read: dict | None = None) -> tuple | None:
         """What an opaque item shares with the others it can draw with in one instanced call: its mesh,
         its handedness and its one drawn range's culling; None when its drawn triangles are not the whole
-        mesh in one range (only whole batches draw instanced) or are a holdout.
+        mesh in one range (only whole batches draw instanced) or are a holdout.  ``read``: the ranges'
+        verdict by arrays and slot surfaces, for the items of one call (read once for items sharing them).
         """
-        ranges = [(sf, first, count) for sf, first, count in it.draw_ranges() if sf.draw]
-        if len(ranges) != 1 or ranges[0][1] != 0 or ranges[0][2] != it.arrays.indices.size:
+        key = (id(it.arrays), id(it.slot_surfaces))
+        hit = read.get(key) if read is not None else None
+        if hit is None or hit[0] is not it.arrays or hit[1] is not it.slot_surfaces:
+            ranges = [(sf, first, count) for sf, first, count in it.draw_ranges() if sf.draw]
+            whole = len(ranges) == 1 and ranges[0][1] == 0 and ranges[0][2] == it.arrays.indices.size
+            cull = ranges[0][0].cull if whole and not ranges[0][0].holdout else None
+            hit = (it.arrays, it.slot_surfaces, cull)
+            if read is not None:
+                read[key] = hit
+        if hit[2] is None:
             return None
-        if ranges[0][0].holdout:
-            return None
-        return (self.batch_key(it), it.matrix.to_3x3().determinant() < 0.0, ranges[0][0].cull)
+        return (self.batch_key(it), it.matrix.to_3x3().determinant() < 0.0, hit[2])
 
     def _instance_ubos(self, items: list[DrawItem]) -> list[tuple[Any, int]]:
         """(InstanceData uniform buffer, count) per INSTANCES of ``items``; a buffer of the same floats

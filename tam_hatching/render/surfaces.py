@@ -277,6 +277,7 @@ class SurfaceCache:
 
     def __init__(self, override: Any = None) -> None:
         self._by_material: dict[int, SlotSurface] = {}
+        self._by_slots: dict[tuple, tuple[SlotSurface, ...]] = {}
         self.override = override
 
     def material(self, material: Any) -> SlotSurface:
@@ -287,11 +288,24 @@ class SurfaceCache:
         return hit
 
     def object_slots(self, obj: Any) -> tuple[SlotSurface, ...]:
-        """Per material slot (at least one) with the object's holdout and ray visibility applied."""
-        out = tuple(self.material(m) for m in slot_materials(obj, self.override)) or (OPAQUE,)
+        """Per material slot (at least one) with the object's holdout and ray visibility applied: the
+        same tuple for the objects of the same materials and flags (the drawer keys by its identity what
+        it reads of an item's slots once a frame).
+        """
+        mats = slot_materials(obj, self.override)
         camera = bool(getattr(obj, "visible_camera", True))
         shadow = bool(getattr(obj, "visible_shadow", True))
         holdout = bool(getattr(obj, "is_holdout", False))
+        key = (camera, shadow, holdout, *(m.as_pointer() if m is not None else 0 for m in mats))
+        hit = self._by_slots.get(key)
+        if hit is None:
+            hit = self._by_slots[key] = self._object_slots(mats, camera, shadow, holdout)
+        return hit
+
+    def _object_slots(
+        self, mats: list[Any], camera: bool, shadow: bool, holdout: bool
+    ) -> tuple[SlotSurface, ...]:
+        out = tuple(self.material(m) for m in mats) or (OPAQUE,)
         if camera and shadow and not holdout:
             return out
         return tuple(
