@@ -2,11 +2,13 @@
 
 ``items.shared_shading`` reads the materials of the objects with the same slot materials (and the same
 Tone from Material and modulation image settings) once a frame, and the drawer keys their ObjectData by
-that one shading (``drawer._group_key``).  Linked-duplicate cubes, some with their own (object-linked)
-material, one with Tone from Material off: each item's shading must equal the one read for its object
-alone, and each cube's pixels in the frame of all of them must equal its pixels drawn alone.  The
-control: a memo keyed by nothing but the settings (every object served the first one's shading) is seen
-to fail the first check.
+that one shading (``drawer._group_key``); objects of the same materials and flags share one tuple of slot
+surfaces (``surfaces.SurfaceCache``).  Linked-duplicate cubes, some with their own (object-linked)
+material, one with Tone from Material off, one casting no shadow: each item's shading and slot surfaces
+must equal those read for its object alone, and each cube's pixels in the frame of all of them must equal
+its pixels drawn alone.  The controls: a shading memo keyed by nothing but the settings (every object
+served the first one's shading), and a slot memo keyed by the materials alone, are seen to fail the first
+check.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ SCENE = (
     SCENE_PRELUDE
     + r"""
 from tam_hatching.render import items as items_mod
+from tam_hatching.render import surfaces
 
 tam_path = sys.argv[1]
 setup_render(res=256, res_y=96, tone_from="SCENE")
@@ -55,6 +58,7 @@ for i in range(8):
         ob.material_slots[0].material = own[i]
     cubes.append(ob)
 cubes[5].tam_hatching.use_material_tone = False
+cubes[7].visible_shadow = False  # its own slot surfaces (no shadows drawn here: its pixels are the same)
 add_camera(location=(0.0, 0.0, 20.0), ortho=17.0)
 aim_sun(add_sun(), (0.4, 0.3, -1.0))
 render_png(bpy.app.tempdir + "warm.png")
@@ -65,6 +69,9 @@ def wrong_shadings():
     wrong = []
     for it in items_mod.collect_items(dg):
         ob = bpy.data.objects[it.name].evaluated_get(dg)
+        if it.slot_surfaces != surfaces.SurfaceCache().object_slots(ob):
+            wrong.append(it.name)
+            continue
         alone = items_mod.object_shading(ob, ob.tam_hatching)
         for name in ("slot_albedo", "slot_add", "slot_emission", "slot_lamp_share"):
             a, b = getattr(it.shading, name), getattr(alone, name)
@@ -85,6 +92,13 @@ items_mod.shared_shading = lambda memo, obj, s, override=None: memo.setdefault(
 )
 stale_wrong = wrong_shadings()
 items_mod.shared_shading = real
+# The same for the slot surfaces: a memo keyed by the materials alone.
+real_slots = surfaces.SurfaceCache.object_slots
+surfaces.SurfaceCache.object_slots = lambda self, obj: self._by_slots.setdefault(
+    tuple(m.as_pointer() if m is not None else 0 for m in surfaces.slot_materials(obj)), real_slots(self, obj)
+)
+stale_slots_wrong = wrong_shadings()
+surfaces.SurfaceCache.object_slots = real_slots
 
 paper = np.array([*scene.tam_hatching.paper_color, 1.0], np.float32)
 full = frame()
@@ -96,7 +110,13 @@ for k, cube in enumerate(cubes):
     alone = frame()
     mask = np.any(alone != paper, axis=-1)
     solo.append([k, int(mask.sum()), int((full[mask] != alone[mask]).any(axis=-1).sum())])
-emit({"shared_wrong": shared_wrong, "stale_wrong": stale_wrong, "draws": draws, "solo": solo})
+emit({
+    "shared_wrong": shared_wrong,
+    "stale_wrong": stale_wrong,
+    "stale_slots_wrong": stale_slots_wrong,
+    "draws": draws,
+    "solo": solo,
+})
 """
 )
 
@@ -107,6 +127,8 @@ def test_objects_share_a_shading_only_where_their_materials_read_alike(tmp_path_
     assert r["shared_wrong"] == []
     # The control: served the first object's shading, the cubes of other materials read wrong.
     assert r["stale_wrong"] == ["cube 2", "cube 3", "cube 4"]
+    # Slot surfaces served by materials alone: cube 7's, without shadows, read wrong.
+    assert r["stale_slots_wrong"] == ["cube 7"]
     for k, area, wrong in r["solo"]:
         assert area > 50, f"cube {k} alone covers {area} pixels"
         assert wrong == 0, f"cube {k}: {wrong} of its {area} pixels differ from the frame of it alone"
