@@ -132,13 +132,15 @@ def object_shading(obj: Any, s: Any, override: Any = None) -> ObjectShading:
     return out
 
 
-def shared_shading(memo: dict, obj: Any, s: Any, override: Any = None) -> ObjectShading:
+def shared_shading(
+    memo: dict, obj: Any, s: Any, override: Any = None, mats: list[Any] | None = None
+) -> ObjectShading:
     """``object_shading``, one for all the objects of a frame with the same slot materials and the same
     settings it reads (``memo``: the frame's, by those): linked duplicates read their materials once, and
     the drawer keys their ObjectData by the one shading's arrays (``drawer._HashMemo``).  Not to be changed
-    in place.
+    in place.  ``mats``: ``surfaces.slot_materials(obj, override)`` where the caller has it.
     """
-    mats = surfaces.slot_materials(obj, override)[: shaders.MAX_SLOTS]
+    mats = (surfaces.slot_materials(obj, override) if mats is None else mats)[: shaders.MAX_SLOTS]
     key = (
         bool(getattr(s, "use_material_tone", True)),
         s.modulation_image is not None,
@@ -186,12 +188,16 @@ def make_item(
     shading: ObjectShading | None = None,
     slots: tuple[surfaces.SlotSurface, ...] = (surfaces.OPAQUE,),
     default_tam: Callable[[], Tam] | None = None,
+    settings: Any = None,
 ) -> DrawItem:
-    s = _settings(obj)
+    """``settings``: the object's TAM Hatching settings where the caller has read them."""
+    s = _settings(obj) if settings is None else settings
     tam = resolve_tam(obj, scene, default_tam)
     scheme, layout = _scheme_for(tam, s.scheme, s.volume_layout)
     c, n = math.cos(s.stroke_rotation), math.sin(s.stroke_rotation)
     k = s.stroke_scale
+    base = getattr(obj, "original", obj)
+    modulation = s.modulation_image
     return DrawItem(
         key=key,
         arrays=arrays,
@@ -204,15 +210,13 @@ def make_item(
         tone_params=(s.tone_gamma, s.tone_contrast, s.tone_offset, s.ambient),
         per_pixel=s.lighting == "PIXEL",
         lod_bias=s.lod_bias,
-        modulation_image=s.modulation_image,
-        modulation_strength=s.modulation_strength if s.modulation_image is not None else 0.0,
+        modulation_image=modulation,
+        modulation_strength=s.modulation_strength if modulation is not None else 0.0,
         # Lapped patches break the repetition themselves (each at its own offset): no tile patches within.
-        tile_vary=tile_vary(
-            getattr(obj, "original", obj).name, s.tile_variation and arrays.lapped is None, s.tile_seed
-        ),
+        tile_vary=tile_vary(base.name, s.tile_variation and arrays.lapped is None, s.tile_seed),
         shading=shading if shading is not None else object_shading(obj, s),
         slot_surfaces=slots,
-        name=getattr(obj, "original", obj).name_full,
+        name=base.name_full,
     )
 
 
@@ -278,11 +282,12 @@ def collect_items(
             continue
         if visible is not None and not inst.is_instance and not visible(obj.original):
             continue
-        slots = materials.object_slots(obj)
+        mats = surfaces.slot_materials(obj, override)
+        slots = materials.object_slots(obj, mats)
         if not any(sf.draw or sf.shadow for sf in slots):
             continue
         s = _settings(obj)
-        shading = shared_shading(shadings, obj, s, override)
+        shading = shared_shading(shadings, obj, s, override, mats)
         muv = muv_map(s, shading)
         tuv = surfaces.texture_uv_map(slots)
         key = (*key_fn(obj, s), muv, tuv)
@@ -291,7 +296,7 @@ def collect_items(
             continue
         if lapped_notes is not None:
             arrays = lapped_on_render.with_patches(obj, scene, s, arrays, lapped_notes, viewport)
-        items.append(make_item(obj, inst.matrix_world, arrays, key, scene, shading, slots, scene_default))
+        items.append(make_item(obj, inst.matrix_world, arrays, key, scene, shading, slots, scene_default, s))
     return items
 
 

@@ -287,12 +287,13 @@ class SurfaceCache:
             hit = self._by_material[key] = material_surface(material)
         return hit
 
-    def object_slots(self, obj: Any) -> tuple[SlotSurface, ...]:
+    def object_slots(self, obj: Any, mats: list[Any] | None = None) -> tuple[SlotSurface, ...]:
         """Per material slot (at least one) with the object's holdout and ray visibility applied: the
         same tuple for the objects of the same materials and flags (the drawer keys by its identity what
-        it reads of an item's slots once a frame).
+        it reads of an item's slots once a frame).  ``mats``: ``slot_materials(obj, self.override)``
+        where the caller has it.
         """
-        mats = slot_materials(obj, self.override)
+        mats = slot_materials(obj, self.override) if mats is None else mats
         camera = bool(getattr(obj, "visible_camera", True))
         shadow = bool(getattr(obj, "visible_shadow", True))
         holdout = bool(getattr(obj, "is_holdout", False))

@@ -87,14 +87,14 @@ def frame():
 
 shared_wrong = wrong_shadings()
 real = items_mod.shared_shading
-items_mod.shared_shading = lambda memo, obj, s, override=None: memo.setdefault(
+items_mod.shared_shading = lambda memo, obj, s, override=None, mats=None: memo.setdefault(
     (s.use_material_tone, s.modulation_image is not None), items_mod.object_shading(obj, s, override)
 )
 stale_wrong = wrong_shadings()
 items_mod.shared_shading = real
 # The same for the slot surfaces: a memo keyed by the materials alone.
 real_slots = surfaces.SurfaceCache.object_slots
-surfaces.SurfaceCache.object_slots = lambda self, obj: self._by_slots.setdefault(
+surfaces.SurfaceCache.object_slots = lambda self, obj, mats=None: self._by_slots.setdefault(
     tuple(m.as_pointer() if m is not None else 0 for m in surfaces.slot_materials(obj)), real_slots(self, obj)
 )
 stale_slots_wrong = wrong_shadings()
