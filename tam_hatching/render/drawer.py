@@ -233,8 +233,8 @@ class Drawer:
 
         Objects that share a mesh, a shader, textures and all their ObjectData but the matrices and tile
         offset (linked duplicates, scattered instances) draw in one instanced call per INSTANCES of them,
-        in both passes, at the place of the first of them: llvmpipe spent about 0.3 ms on each draw of a
-        frame of 2,000 cubes.
+        in both passes, at the place of the first of them (fewer calls, buffers and binds; on llvmpipe the
+        pixels' shading, not the calls, is most of a frame of 2,000 cubes: docs/costs.md).
         """
         import gpu
 
