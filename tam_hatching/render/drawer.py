@@ -163,13 +163,12 @@ class Drawer:
         alone: list[DrawItem] = []
         grouped: dict[Any, list[DrawItem]] = {}
         for it in items:
-            ranges = [(sf, first, count) for sf, first, count in it.draw_ranges() if sf.shadow]
-            whole = len(ranges) == 1 and ranges[0][1] == 0 and ranges[0][2] == it.arrays.indices.size
-            if not (whole and self.instancing and ranges[0][0].shadow_alpha.cuts_nothing):
+            sf = _whole_slot(it, shadow=True)
+            if sf is None or not self.instancing or not sf.shadow_alpha.cuts_nothing:
                 alone.append(it)
                 continue
             flipped = it.matrix.to_3x3().determinant() < 0.0
-            grouped.setdefault((self.batch_key(it), flipped, ranges[0][0].cull_shadow), []).append(it)
+            grouped.setdefault((self.batch_key(it), flipped, sf.cull_shadow), []).append(it)
         groups = {}
         for key, members in grouped.items():
             if len(members) == 1:
@@ -314,12 +313,12 @@ class Drawer:
             args, kwargs, tex, mod, alpha_images, opaque = self._object_args(it, white)
             group = self._instance_group(it, read) if opaque and self.instancing else None
             if group is not None:
-                shared_kwargs = {**kwargs, "tile_vary": (it.tile_vary[0], 0.0, 0.0, 0.0)}
                 key = (group, id(tex), id(mod), _group_key(it.shading, args, kwargs, shadings))
                 d = groups.get(key)
                 if d is not None:
                     d.items.append(it)
                     continue
+                shared_kwargs = {**kwargs, "tile_vary": (it.tile_vary[0], 0.0, 0.0, 0.0)}
                 d = _Draw([it], tex, mod, alpha_images, opaque, (args, kwargs, shared_kwargs), group[2])
                 groups[key] = d
             else:
@@ -343,10 +342,8 @@ class Drawer:
         key = (id(it.arrays), id(it.slot_surfaces))
         hit = read.get(key) if read is not None else None
         if hit is None or hit[0] is not it.arrays or hit[1] is not it.slot_surfaces:
-            ranges = [(sf, first, count) for sf, first, count in it.draw_ranges() if sf.draw]
-            whole = len(ranges) == 1 and ranges[0][1] == 0 and ranges[0][2] == it.arrays.indices.size
-            cull = ranges[0][0].cull if whole and not ranges[0][0].holdout else None
-            hit = (it.arrays, it.slot_surfaces, cull)
+            sf = _whole_slot(it, shadow=False)
+            hit = (it.arrays, it.slot_surfaces, sf.cull if sf is not None and not sf.holdout else None)
             if read is not None:
                 read[key] = hit
         if hit[2] is None:
@@ -563,6 +560,17 @@ def _hashable(value: Any) -> Any:
     if a is None or a.dtype.kind not in "biuf":
         return tuple(_hashable(v) for v in value)
     return (a.dtype.str, a.shape, a.tobytes())
+
+
+def _whole_slot(it: DrawItem, shadow: bool) -> Any | None:
+    """The slot surface of an item whose drawn (``shadow``: shadow-casting) triangles are its whole mesh in
+    one range, which alone draws instanced; None for any other item.
+    """
+    ranges = [
+        (sf, first, count) for sf, first, count in it.draw_ranges() if (sf.shadow if shadow else sf.draw)
+    ]
+    whole = len(ranges) == 1 and ranges[0][1] == 0 and ranges[0][2] == it.arrays.indices.size
+    return ranges[0][0] if whole else None
 
 
 def _group_key(shading: Any, args: tuple, kwargs: dict, shadings: dict[int, tuple[Any, Any]]) -> tuple:

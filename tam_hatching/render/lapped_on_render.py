@@ -185,9 +185,12 @@ def with_patches(
     if not getattr(scene.tam_hatching, "lapped_on_render", False):
         return arrays
     base_obj = getattr(obj, "original", None) or obj
-    share = stretched_uv(base_obj, settings) if arrays.has_uv else None
-    if arrays.has_uv and share is None:
-        return arrays
+    share = None
+    if arrays.has_uv:
+        # The arrays' own measure: read once per mesh read, not every frame (stretched_uv is the panel's).
+        if getattr(settings, "uv_map", "") or arrays.uv_stretched <= mesh_batches.STRETCHED_SHARE:
+            return arrays
+        share = arrays.uv_stretched
     wanted = (float(settings.stroke_scale), unwrap.stroke_angle(base_obj, scene))
     # The arrays of an unchanged mesh come back from the frames' cache: so does their patched twin.
     memo = getattr(arrays, "_with_patches", None)
@@ -275,7 +278,9 @@ def say_once(notes: list[str]) -> None:
 
 def stretched_uv(obj: Any, settings: Any) -> float | None:
     """The share of a (base) mesh object's surface its UV map stretches past STRETCH_LIMIT, where that is
-    more than STRETCHED_SHARE and no UV map is named in its settings (the map is then not drawn); else None.
+    more than STRETCHED_SHARE (or the map is collapsed) and no UV map is named in its settings (the map is
+    then not drawn); else None.  For the object panel and Hatch Materials, which read the base mesh; a
+    frame reads its arrays' own measure (MeshArrays.uv_stretched).
     """
     mesh = obj.data if obj.type == "MESH" else None
     named = bool(getattr(settings, "uv_map", ""))

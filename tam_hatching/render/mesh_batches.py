@@ -37,6 +37,12 @@ LAPPED_ATTRIBUTES = ("TAM_lapped_0", "TAM_lapped_1", "TAM_lapped_2")
 # as without a UV map.
 MAX_COLLAPSED_UV_SHARE = 0.1
 COLLAPSED_UV_DENSITY = 1e-3  # a triangle's UV area per unit area under this times the mesh's: collapsed
+# A UV map stretched more than STRETCH_LIMIT to 1 (or collapsed) over more than STRETCHED_SHARE of the
+# surface draws strokes as bars (magnified across them): often a map left from the cube a model was built
+# from. Measured: 0.48 on such a character; at most 0.054 on the primitives' maps, a teapot's, a Cornell
+# box's and Suzanne's.
+STRETCH_LIMIT = 8.0
+STRETCHED_SHARE = 0.25
 
 
 @dataclass
@@ -138,6 +144,7 @@ class MeshArrays:
     slot_groups: np.ndarray | None = None  # (k, 3) int: material slot, first triangle, triangle count
     islands: np.ndarray | None = None  # (n, 3) float32 UV island tile offset u, v and turn (None: no UV map)
     lapped: np.ndarray | None = None  # (slots, n, 3) float32 lapped patches' u, v, weight (None: none)
+    uv_stretched: float = 0.0  # the share of the surface the UV map stretches past STRETCH_LIMIT
 
     def slot_ranges(self) -> np.ndarray:
         if self.slot_groups is None:
@@ -301,6 +308,7 @@ def mesh_arrays(
         mesh.polygons.foreach_get("loop_total", loop_total)
         islands = uv_islands.island_placement(corner_vert, loop_total, uvs)
     lapped = lapped_corners(mesh)
+    stretched = uv_stretched_share(positions[tris], uvs[tris], STRETCH_LIMIT) if has_uv else 0.0
     return MeshArrays(
         np.ascontiguousarray(positions),
         normals.reshape(-1, 3),
@@ -314,6 +322,7 @@ def mesh_arrays(
         groups,
         islands,
         lapped,
+        stretched,
     )
 
 
@@ -451,12 +460,6 @@ def make_batch(arrays: MeshArrays) -> Any | None:
 _DENSITY_NOTES: dict[tuple, list[str]] = {}
 
 
-# A UV map stretched more than STRETCH_LIMIT to 1 (or collapsed) over more than STRETCHED_SHARE of the
-# surface draws strokes as bars (magnified across them): often a map left from the cube a model was built
-# from. Measured: 0.48 on such a character; at most 0.054 on the primitives' maps, a teapot's, a Cornell
-# box's and Suzanne's.
-STRETCH_LIMIT = 8.0
-STRETCHED_SHARE = 0.25
 _STRETCH: dict[tuple, tuple[float, float]] = {}
 
 
