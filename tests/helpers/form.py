@@ -6,8 +6,12 @@ directions from Blender.
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 
+from helpers import meshes
 from helpers.render_scene import blur
 
 # Snippet code (after SCENE_PRELUDE, with `cam` the orthographic camera of ortho scale ORTHO and `res`
@@ -66,6 +70,61 @@ def add_torus(keep_uvs=False):
 """
     + PRINCIPAL_DIRECTIONS
 )
+
+# Snippet code (after SCENE_PRELUDE; argv: TAM path, output folder, size in px, tube_file's file): the
+# deformation tests' scene, an orthographic front view of 100 px per metre and a tube `cyl` (radius 0.5,
+# height 2, no UV map, its x from -0.65 to 0.35 m) bound with weight 1 to the bone of `rig` (pose bone
+# `pose`), with a shape key `key` that moves it 0.3 m along x (value 0).
+RIGGED_TUBE = r"""
+import json
+tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
+tube = json.loads(open(sys.argv[4]).read())
+setup_render(res=res)
+tam = load_tam(tam_path)
+add_camera(location=(0, -5, 0), rotation=(math.pi / 2, 0, 0), ortho=res / 100.0)  # 100 px per metre
+add_sun(theta=math.radians(60), phi=math.radians(-40))
+mesh = bpy.data.meshes.new("tube")
+mesh.from_pydata([tuple(p) for p in tube["positions"]], [], [tuple(t) for t in tube["triangles"]])
+mesh.shade_smooth()
+cyl = bpy.data.objects.new("tube", mesh)
+scene.collection.objects.link(cyl)
+cyl.location.x = -0.15
+cyl.tam_hatching.tam = tam
+cyl.tam_hatching.stroke_scale = 2.0
+arm_data = bpy.data.armatures.new("rig")
+rig = bpy.data.objects.new("rig", arm_data)
+scene.collection.objects.link(rig)
+bpy.context.view_layer.objects.active = rig
+bpy.ops.object.mode_set(mode="EDIT")
+bone = arm_data.edit_bones.new("bone")
+bone.head, bone.tail = (0, 0, -1), (0, 0, 1)
+bpy.ops.object.mode_set(mode="OBJECT")
+cyl.vertex_groups.new(name="bone").add(list(range(len(mesh.vertices))), 1.0, "REPLACE")
+cyl.modifiers.new("rig", "ARMATURE").object = rig
+pose = rig.pose.bones["bone"]
+cyl.shape_key_add(name="Basis")
+key = cyl.shape_key_add(name="moved")
+for point in key.data:
+    point.co.x += 0.3
+key.value = 0.0
+"""
+
+
+def tube_file(folder: Path) -> Path:
+    """The RIGGED_TUBE snippet's tube (helpers.meshes.cylinder) as a JSON file in ``folder``."""
+    p, t = meshes.cylinder(radius=0.5, height=2.0, nu=64, nv=40)[:2]
+    path = folder / "tube.json"
+    path.write_text(json.dumps({"positions": p.tolist(), "triangles": t.tolist()}))
+    return path
+
+
+def tube_inside(res: int, shift: float = 0.3) -> np.ndarray:
+    """Pixels of a RIGGED_TUBE frame inside the tube at rest and moved ``shift`` m along x, 4 px from
+    its outline (rows: z from the top, columns: x).
+    """
+    px = (np.arange(res) + 0.5 - res / 2) / 100.0
+    inside_x = (px > -0.65 + shift + 0.04) & (px < 0.35 - 0.04)
+    return (np.abs(px) < 1.0 - 0.04)[:, None] & inside_x[None, :]
 
 
 def tensor(d: np.ndarray, sigma: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -12,7 +12,17 @@ import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
-from helpers.form import TORUS_VIEW, angle_error, disorder_map, grid, hatched, interior
+from helpers.form import (
+    RIGGED_TUBE,
+    TORUS_VIEW,
+    angle_error,
+    disorder_map,
+    grid,
+    hatched,
+    interior,
+    tube_file,
+    tube_inside,
+)
 from helpers.render_scene import SCENE_PRELUDE, darkness, tam_file
 
 pytestmark = pytest.mark.blender
@@ -328,41 +338,9 @@ def test_lapped_bad_input(tmp_path, blender_user_dirs):
 
 ARMATURE = (
     SCENE_PRELUDE
+    + RIGGED_TUBE
     + r"""
-import json
-tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
-tube = json.loads(open(sys.argv[4]).read())
-setup_render(res=res)
-tam = load_tam(tam_path)
-add_camera(location=(0, -5, 0), rotation=(math.pi / 2, 0, 0), ortho=res / 100.0)  # 100 px per metre
-add_sun(theta=math.radians(60), phi=math.radians(-40))
-# A tube (radius 0.5, height 2, no UV map) bound to one bone of an armature with weight 1.
-mesh = bpy.data.meshes.new("tube")
-mesh.from_pydata([tuple(p) for p in tube["positions"]], [], [tuple(t) for t in tube["triangles"]])
-mesh.shade_smooth()
-cyl = bpy.data.objects.new("tube", mesh)
-scene.collection.objects.link(cyl)
-cyl.location.x = -0.15
-cyl.tam_hatching.tam = tam
-cyl.tam_hatching.stroke_scale = 2.0
-arm_data = bpy.data.armatures.new("rig")
-rig = bpy.data.objects.new("rig", arm_data)
-scene.collection.objects.link(rig)
-bpy.context.view_layer.objects.active = rig
-bpy.ops.object.mode_set(mode="EDIT")
-bone = arm_data.edit_bones.new("bone")
-bone.head, bone.tail = (0, 0, -1), (0, 0, 1)
-bpy.ops.object.mode_set(mode="OBJECT")
-group = cyl.vertex_groups.new(name="bone")
-group.add(list(range(len(cyl.data.vertices))), 1.0, "REPLACE")
-cyl.modifiers.new("rig", "ARMATURE").object = rig
-pose = rig.pose.bones["bone"]
-# The same 0.3 m along x by a shape key (all vertices) and by a lattice around the tube (all points).
-cyl.shape_key_add(name="Basis")
-key = cyl.shape_key_add(name="moved")
-for point in key.data:
-    point.co.x += 0.3
-key.value = 0.0
+# The same 0.3 m along x by a lattice around the tube (all points).
 lattice = bpy.data.objects.new("lattice", bpy.data.lattices.new("lattice"))
 scene.collection.objects.link(lattice)
 lattice.location.x, lattice.scale = -0.15, (1.5, 1.5, 2.5)
@@ -411,20 +389,10 @@ emit(result)
 def test_lapped_strokes_stick_to_a_deforming_mesh(tmp_path, tmp_path_factory, blender_user_dirs):
     res, shift = 320, 30
     tam = tam_file(tmp_path_factory)
-    from helpers import meshes
-
-    p, t = meshes.cylinder(radius=0.5, height=2.0, nu=64, nv=40)[:2]
-    tube = tmp_path / "tube.json"
-    tube.write_text(json.dumps({"positions": p.tolist(), "triangles": t.tolist()}))
-    args = [str(tam), str(tmp_path), str(res), str(tube)]
+    args = [str(tam), str(tmp_path), str(res), str(tube_file(tmp_path))]
     r = run_bpy(ARMATURE, args=args, user_dirs=blender_user_dirs).result
     assert r["unwrap"] == ["FINISHED"]
-    # The cylinder covers x from -0.65 to 0.35 m at rest, z from -1 to 1: pixels inside it in both frames,
-    # 4 px from its outline.
-    px = (np.arange(res) + 0.5 - res / 2) / 100.0
-    inside_x = (px > -0.65 + 0.3 + 0.04) & (px < 0.35 - 0.04)
-    inside_z = np.abs(px) < 1.0 - 0.04
-    mask = inside_z[:, None] & inside_x[None, :]
+    mask = tube_inside(res)  # pixels inside the tube in both frames, 4 px from its outline
     residual = {}
     for method in ("BOX", "LAPPED"):
         rest = darkness(r[f"{method} rest"])
