@@ -36,6 +36,22 @@ SCHEME_ITEMS = [
 ]
 
 
+GUIDE_ITEMS = [
+    (
+        "AROUND_Z",
+        "Around Z",
+        "Rings about the object's Z axis, as latitude lines: hatching around upright forms",
+    ),
+    ("AROUND_X", "Around X", "Rings about the object's X axis"),
+    ("AROUND_Y", "Around Y", "Rings about the object's Y axis"),
+    ("ALONG_Z", "Along Z", "Along the object's Z axis"),
+    ("ALONG_X", "Along X", "Along the object's X axis"),
+    ("ALONG_Y", "Along Y", "Along the object's Y axis"),
+    ("ATTRIBUTE", "Attribute", "A direction painted on the mesh (Guide Attribute)"),
+    ("NONE", "Form Only", "The curvature alone: flat and round parts take their neighbours' direction"),
+]
+
+
 # --- TAM carrier: assets/datablocks.py (a shader node group holding the .tam bytes; it can be an asset) ---
 
 
@@ -87,6 +103,28 @@ class TAM_ObjectSettings(bpy.types.PropertyGroup):
         default=0.0,
         subtype="ANGLE",
         description="Rotation of the strokes in UV space",
+    )
+    stroke_guide: EnumProperty(
+        update=_tag,
+        name="Guide",
+        items=GUIDE_ITEMS,
+        default="AROUND_Z",
+        description="Lapped patches: the strokes' direction where the surface is flat or bends both ways "
+        "(a head, a sphere); where it bends one way (a limb, a tube, a fold) they run around the bend",
+    )
+    guide_strength: FloatProperty(
+        update=_tag,
+        name="Guide Strength",
+        default=2.0,
+        min=0.0,
+        soft_max=10.0,
+        description="How strongly the guide holds against the curvature where both act (lapped patches)",
+    )
+    guide_attribute: StringProperty(
+        update=_tag,
+        name="Guide Attribute",
+        description="Mesh attribute with the painted guide: a vector, or a colour read as 2 x its value - 1 "
+        "(mid grey: no guide there), per vertex or face corner, in object space",
     )
     lighting: EnumProperty(
         update=_tag,

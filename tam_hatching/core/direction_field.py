@@ -127,6 +127,44 @@ def _pcg(
     return x, it
 
 
+def _guide_in_frames(
+    geo: MeshGeometry, guide: tuple[float, float, float] | np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """A guide's components (V,) along each vertex's e1 and e2: one direction (3,) for all vertices (unit
+    length), or one per vertex (V, 3) whose length, at most 1, is its strength there (zero rows: none).
+    """
+    g = np.asarray(guide, dtype=np.float64)
+    n_v = len(geo.positions)
+    if g.shape == (3,):
+        if not np.isfinite(g).all() or np.linalg.norm(g) == 0:
+            raise ValueError(f"guide must be a finite nonzero 3D vector, got {guide!r}")
+        g = np.broadcast_to(g / np.linalg.norm(g), (n_v, 3))
+    elif g.shape == (n_v, 3):
+        if not np.isfinite(g).all():
+            raise ValueError(f"{int((~np.isfinite(g).all(axis=1)).sum())} guide vectors are NaN or infinite")
+        g = g / np.maximum(np.linalg.norm(g, axis=1), 1.0)[:, None]
+    else:
+        raise ValueError(f"guide must be a 3D vector or one per vertex ({n_v}, 3), got shape {g.shape}")
+    return (geo.e1 * g).sum(axis=1), (geo.e2 * g).sum(axis=1)
+
+
+AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
+
+
+def axis_guide(geo: MeshGeometry, axis: str, around: bool) -> np.ndarray:
+    """A per-vertex guide (V, 3) from a mesh axis ("X", "Y" or "Z"): along it, or around it (axis x
+    normal: rings about the axis, as latitude lines about a globe's, fading where the normal turns to the
+    axis, where rings have no direction).
+    """
+    if axis not in AXES:
+        raise ValueError(f"axis must be one of {sorted(AXES)}, got {axis!r}")
+    a = np.array(AXES[axis])
+    if not around:
+        return np.broadcast_to(a, geo.normal.shape).copy()
+    out: np.ndarray = np.cross(a, geo.normal)
+    return out
+
+
 def direction_field(
     geo: MeshGeometry,
     guide: tuple[float, float, float] | np.ndarray | None = None,
@@ -139,8 +177,9 @@ def direction_field(
 ) -> DirectionField:
     """The smooth field on geo following the major curvature direction where the curvature is one-way.
 
-    guide: a 3D direction (object axis, world up) for flat and sphere-like parts, or None (the field there
-    is filled in from the curved parts; world +Z where nothing is curved one way).
+    guide: a 3D direction (object axis, world up) for flat and sphere-like parts, or one per vertex (V, 3)
+    (axis_guide, a painted attribute), or None (the field there is filled in from the curved parts; +Z
+    where nothing is curved one way).
     symmetry: 2 for a line field, 4 for a cross field (cross-hatching).
     smoothing: the length (mesh units) over which the field is smoothed against its targets; default 5 %
     of the bounding box's diagonal. Longer is smoother and follows the curvature less closely.
@@ -161,14 +200,12 @@ def direction_field(
     b = m_curv * np.exp(1j * symmetry * curv.major_angle)
     mass = m_curv.copy()
 
-    if guide is None and m_curv.sum() < 1e-3 * mu.sum():
-        guide = _DEFAULT_GUIDE
-    if guide is not None:
-        g = np.asarray(guide, dtype=np.float64).reshape(-1)
-        if g.shape != (3,) or not np.isfinite(g).all() or np.linalg.norm(g) == 0:
-            raise ValueError(f"guide must be a finite nonzero 3D vector, got {guide!r}")
-        g = g / np.linalg.norm(g)
-        gu, gv = geo.e1 @ g, geo.e2 @ g
+    # A guide that leaves (nearly) every vertex without a target (rings about the normal of a plane)
+    # is topped up by +Z, as no guide is.
+    for g in (guide, _DEFAULT_GUIDE):
+        if g is None or (g is _DEFAULT_GUIDE and mass.sum() >= 1e-3 * mu.sum()):
+            continue
+        gu, gv = _guide_in_frames(geo, g)
         m_guide = guide_weight * mu * (1 - aniso) ** 2 * (gu**2 + gv**2)
         b = b + m_guide * np.exp(1j * symmetry * np.arctan2(gv, gu))
         mass = mass + m_guide

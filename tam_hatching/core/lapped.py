@@ -19,7 +19,9 @@ After Praun, Finkelstein and Hoppe, "Lapped Textures" (SIGGRAPH 2000), as Praun 
   least squares lowers that energy (unweighted: 17x in 20 steps on a bumpy sphere) by spreading the misfit of
   the tree's cuts over the patch, which leaves more of the visible triangles off the field than the
   tree integration does (share-weighted triangles more than 20 deg or 30 % off: 7 % without, 9 to 11 %
-  with 5 to 40 steps), so it is off by default. Each patch is shifted by its own random tile offset.
+  with 5 to 40 steps), so it is off by default; but rendered, its strokes are the more orderly (the
+  engine's patches take 10 steps: render/unwrap.py). Only the face pairs kept in a slot are refined (where
+  the patch shows), chosen by the splotches before it. Each patch is shifted by its own random tile offset.
 - A splotch mask per patch: 1 inside, falling smoothly to 0 at a radius (geodesic, along edges) that
   wobbles with the angle around the seed, so borders are irregular, not circles.
 - The patches are layered in a random order, as the paper pastes them, each over those below with its mask
@@ -361,8 +363,14 @@ def _refine(
 
     b = gather(rhs_local)
     k_fp = stiff[fp_face] * weight[:, None, None]
-    kk = [[k_fp[:, i, j][:, None] for j in range(3)] for i in range(3)]
     diag = np.bincount(flat, np.diagonal(k_fp, axis1=1, axis2=2).ravel(), n)
+    # The system's matrix over pairs: its diagonal, and each edge's entry (symmetric) summed over the
+    # edge's faces once, so that a step reads about 3 entries a pair, not 9 per face pair.
+    end0, end1 = fp_corner, fp_corner[:, [1, 2, 0]]
+    key = (np.minimum(end0, end1) * n + np.maximum(end0, end1)).ravel()
+    entry, which = np.unique(key, return_inverse=True)
+    k_row, k_col = entry // n, entry % n
+    k_val = np.bincount(which.ravel(), k_fp[:, [0, 1, 2], [1, 2, 0]].ravel(), len(entry))
     # A weak pull towards the tree integration fixes each patch's free translation.
     anchor = (1e-6 * np.maximum(diag, 1e-300) + 1e-300)[:, None]
     x = pairs["uv"].copy()
@@ -372,9 +380,9 @@ def _refine(
     n_patch = int(patch.max()) + 1
 
     def op(v: np.ndarray) -> np.ndarray:
-        c0, c1, c2 = v[fp_corner[:, 0]], v[fp_corner[:, 1]], v[fp_corner[:, 2]]
-        y = np.stack([kk[i][0] * c0 + kk[i][1] * c1 + kk[i][2] * c2 for i in range(3)], axis=1)
-        out: np.ndarray = gather(y) + anchor * v
+        to_row, to_col = k_val[:, None] * v[k_col], k_val[:, None] * v[k_row]
+        off = [np.bincount(k_row, to_row[:, i], n) + np.bincount(k_col, to_col[:, i], n) for i in range(2)]
+        out: np.ndarray = (diag[:, None] + anchor) * v + np.column_stack(off)
         return out
 
     def per_patch(v: np.ndarray) -> np.ndarray:
@@ -490,7 +498,7 @@ def lapped_patches(
     # the wobble), so the path tree's cuts near the patch border do not pull the interior out of line.
     a0 = _smoothstep((radius - pairs["dist"]) / (blend * radius))
     face_w = a0[fp_corner].mean(axis=1) + 1e-3
-    uv = _refine(geo, pairs, fp_face, fp_corner, face_w, scale, stroke_angle, iterations)
+    uv = pairs["uv"]
 
     patch = pairs["patch"]
     seed_pair = np.flatnonzero(pairs["dist"] == 0)
@@ -504,7 +512,7 @@ def lapped_patches(
     wob = (_NOISE_HARMONICS * np.sin(harm * phi[:, None] + phase[patch])).sum(axis=1) / _NOISE_HARMONICS.sum()
     r_splotch = radius * (1 + wobble * wob)
     alpha = _smoothstep((r_splotch - pairs["dist"]) / (blend * radius))
-    uv = uv + rng.random((n_patch, 2))[patch]
+    offset = rng.random((n_patch, 2))[patch]
 
     # Layering: shares from the top (last pasted) down, per vertex.
     layer = rng.permutation(n_patch)[patch]
@@ -519,7 +527,17 @@ def lapped_patches(
     share = np.empty_like(alpha)
     share[order] = alpha[order] * np.exp(before)
 
-    corner_uv, corner_w, face_patch = _slots(fp_face, fp_patch, fp_corner, group, n_f, share, uv, slots)
+    corner_uv, corner_w, face_patch, kept = _slots(
+        fp_face, fp_patch, fp_corner, group, n_f, share, uv + offset, slots
+    )
+    if iterations:
+        # Refined where the patches show, the face pairs kept in a slot (half of them or fewer: the rest lie
+        # under other patches), which the layering picks from the splotches alone.
+        uv = _refine(
+            geo, pairs, fp_face[kept], fp_corner[kept], face_w[kept], scale, stroke_angle, iterations
+        )
+        corner_uv = _slots(fp_face, fp_patch, fp_corner, group, n_f, share, uv + offset, slots)[0]
+    uv = uv + offset
     return LappedPatches(
         corner_uv=corner_uv,
         corner_weight=corner_w,
@@ -544,13 +562,14 @@ def _slots(
     share: np.ndarray,
     uv: np.ndarray,
     k: int,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The K best patches per polygon (those holding all its triangles, by summed share; group None: each
     triangle its own polygon) and their per-corner coordinates and renormalised shares; a polygon no single
-    patch holds whole chooses per triangle instead.
+    patch holds whole chooses per triangle instead. Last, the face pairs kept (indices into fp_face).
     """
     n_patch = int(fp_patch.max()) + 1
     score = share[fp_corner].sum(axis=1)
+    index = np.arange(len(fp_face))
     if group is None:
         # (triangle, patch) rows are distinct already: each row is its own (polygon, patch) row.
         g_row, g_score, row_of = fp_face, score, np.arange(len(fp_face))
@@ -563,6 +582,7 @@ def _slots(
         group = np.where(split, len(tri_count) + np.arange(n_f), group)
         valid = split[fp_face] | whole
         fp_face, fp_patch, fp_corner, score = fp_face[valid], fp_patch[valid], fp_corner[valid], score[valid]
+        index = index[valid]
         ukey, row_of = np.unique(group[fp_face] * n_patch + fp_patch, return_inverse=True)
         row_of = row_of.reshape(-1)
         g_row, g_score = ukey // n_patch, np.bincount(row_of, score)
@@ -584,4 +604,4 @@ def _slots(
     empty = total[..., 0] <= 0
     corner_w = np.where(total > 0, corner_w / np.maximum(total, 1e-300), 0.0)
     corner_w[..., 0] = np.where(empty, 1.0, corner_w[..., 0])
-    return corner_uv, corner_w.astype(np.float32), face_patch
+    return corner_uv, corner_w.astype(np.float32), face_patch, index[keep]

@@ -414,9 +414,8 @@ def write_patches(obj: Any, scene: Any, res: Outcome) -> None:
             f"'{obj.name}' is in Edit Mode: no lapped patches written (EEVEE: Generated coordinates)"
         )
         return
-    wanted = (float(obj.tam_hatching.stroke_scale), unwrap.stroke_angle(obj, scene))
     # The base mesh stands for the evaluated one too: no topology to compare, modifiers carry attributes.
-    values = lapped_on_render.patches(obj, obj, *wanted, res.notes)
+    values = lapped_on_render.patches(obj, obj, *lapped_on_render.recipe(obj, scene), res.notes)
     if values is None:
         return
     unwrap.write_lapped(mesh, values)

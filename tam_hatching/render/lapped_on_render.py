@@ -85,17 +85,36 @@ def _keep(kept: OrderedDict[str, np.ndarray], key: str, values: np.ndarray) -> N
 
 
 def patches(
-    obj: Any, base_obj: Any, tiles_per_unit: float, angle: float, notes: list[str]
+    obj: Any,
+    base_obj: Any,
+    tiles_per_unit: float,
+    angle: float,
+    guide: unwrap.StrokeGuide,
+    notes: list[str],
 ) -> np.ndarray | None:
     """The LAPPED_ATTRIBUTES values (slots, corners, 3) for an evaluated mesh object from its base mesh
-    (``base_obj``'s data), at ``tiles_per_unit`` and the TAM's stroke ``angle``: from memory, the disk
-    cache, else made (and cached). None (a note said why) keeps the box projection.
+    (``base_obj``'s data), at ``tiles_per_unit``, the TAM's stroke ``angle`` and the object's ``guide``:
+    from memory, the disk cache, else made (and cached). None (a note said why) keeps the box projection.
     """
-    return _lookup(obj, base_obj, tiles_per_unit, angle, notes, True)[0]
+    return _lookup(obj, base_obj, tiles_per_unit, angle, guide, notes, True)[0]
+
+
+def recipe(obj: Any, scene: Any, settings: Any = None) -> tuple[float, float, unwrap.StrokeGuide]:
+    """What an object's patches are made with (``patches``' arguments): stroke scale, angle and guide, from
+    its TAM ``settings`` (default ``obj.tam_hatching``).
+    """
+    s = obj.tam_hatching if settings is None else settings
+    return float(s.stroke_scale), unwrap.stroke_angle(obj, scene), unwrap.stroke_guide(s)
 
 
 def _lookup(
-    obj: Any, base_obj: Any, tiles_per_unit: float, angle: float, notes: list[str], remake: bool
+    obj: Any,
+    base_obj: Any,
+    tiles_per_unit: float,
+    angle: float,
+    guide: unwrap.StrokeGuide,
+    notes: list[str],
+    remake: bool,
 ) -> tuple[np.ndarray | None, bool]:
     """``patches`` and whether they stand in: with ``remake`` False, patches that are neither in memory
     nor on disk are not made, and the object's last ones stand in where its face corners are the same.
@@ -126,15 +145,25 @@ def _lookup(
     # mesh up): positions and faces; triangles follow from them (for one Blender version).
     co = np.empty(len(base.vertices) * 3, np.float32)
     base.vertices.foreach_get("co", co)
+    try:
+        painted = unwrap.guide_vectors(base, guide)
+    except ValueError as exc:
+        notes.append(f"'{name}': {exc}: lapped patches follow the form alone")
+        guide, painted = unwrap.StrokeGuide("NONE", guide.strength), None
     params = (
         "lapped on render",
         float(tiles_per_unit),
         float(angle),
         unwrap.LAPPED_BLEND,
         unwrap.CREASE_ANGLE,
+        unwrap.LAPPED_SPACING,
+        unwrap.LAPPED_ITERATIONS,
+        guide.kind,
+        float(guide.strength),
         bpy.app.version_string,
     )
-    key = lapped_cache.mesh_key((co, corner_vert, loop_start, *unwrap.hard_flags(base)), params)
+    shape_of = (co, corner_vert, loop_start, *unwrap.hard_flags(base))
+    key = lapped_cache.mesh_key(shape_of if painted is None else (*shape_of, painted), params)
     values = _MEMORY.get(key)
     if values is not None:
         _keep(_MEMORY, key, values)
@@ -152,7 +181,9 @@ def _lookup(
         t0 = time.perf_counter()
         try:
             arrays = unwrap.base_arrays(base)
-            values, n_patches, split = unwrap.lapped_values(arrays, n_loops, tiles_per_unit, angle)
+            values, n_patches, split = unwrap.lapped_values(
+                arrays, n_loops, tiles_per_unit, angle, guide, painted
+            )
         except ValueError as exc:
             notes.append(
                 f"'{name}' has no UV map and lapped patches cannot be made for it ({exc}): box projection"
@@ -191,7 +222,7 @@ def with_patches(
         if getattr(settings, "uv_map", "") or arrays.uv_stretched <= mesh_batches.STRETCHED_SHARE:
             return arrays
         share = arrays.uv_stretched
-    wanted = (float(settings.stroke_scale), unwrap.stroke_angle(base_obj, scene))
+    wanted = recipe(base_obj, scene, settings)
     # The arrays of an unchanged mesh come back from the frames' cache: so does their patched twin.
     memo = getattr(arrays, "_with_patches", None)
     if memo is not None and memo[0] == wanted:

@@ -27,21 +27,85 @@ import bpy
 import numpy as np
 
 from ..assets.datablocks import get_tam_for_object
-from ..core.direction_field import direction_field
+from ..core.direction_field import AXES, axis_guide, direction_field
 from ..core.lapped import lapped_patches
 from ..core.mesh_geometry import MeshGeometry, split_creases
 from ..core.styles import style_params
 from .mesh_batches import LAPPED_ATTRIBUTES
 
 UV_NAME = "TAM Hatching UV"
-# Lapped patches take about 0.03 ms of CPU a triangle (63k in 1.4 s on a 2-core machine, 300k in 11 s, 1M
-# about 100 s): above this the operator refuses rather than freeze Blender for minutes.
+# Lapped patches take about 0.05 ms of CPU a triangle (51k in 2.5 s and 63k in 3.5 s on a 2-core machine,
+# with the refinement; without it 63k took 1.4 s, 300k 11 s and 1M about 100 s): above this the operator
+# refuses rather than freeze Blender for minutes.
 MAX_LAPPED_TRIANGLES = 300_000
 LAPPED_BLEND = 0.15
 # Patches do not grow across hard edges (of a flat-shaded face, or marked sharp) sharper than this: a patch
 # wrapped over a cube's edge or corner lays its coordinates along paths on two or three faces, and its
 # strokes fan out over each face. Smooth-shaded edges, however sharp, the patches cross (Suzanne's brows).
 CREASE_ANGLE = math.radians(60.0)
+# Seeds LAPPED_SPACING tiles apart, each patch's coordinates refined by LAPPED_ITERATIONS least-squares steps
+# after the tree integration (core/lapped.py): on the torus and Suzanne of tests/render/test_lapped.py,
+# orientation disorder 0.028 and 0.167 (default guide), against 0.035 and 0.24 at 3 tiles unrefined (20 steps:
+# 0.026 and 0.159, for 0.6-0.9 s more at 50k triangles).
+LAPPED_SPACING = 4.0
+LAPPED_ITERATIONS = 10
+
+
+class StrokeGuide(NamedTuple):
+    """What steers the direction field where the curvature does not (flat and sphere-like parts): an
+    object setting's ``stroke_guide`` item, its strength, and the painted attribute's name (ATTRIBUTE).
+    """
+
+    kind: str = "AROUND_Z"
+    strength: float = 2.0
+    attribute: str = ""
+
+
+DEFAULT_GUIDE = StrokeGuide()
+
+
+def stroke_guide(settings: Any) -> StrokeGuide:
+    """The guide of an object's TAM settings (``obj.tam_hatching``)."""
+    s = settings
+    return StrokeGuide(str(s.stroke_guide), float(s.guide_strength), str(s.guide_attribute))
+
+
+def painted_guide(mesh: Any, name: str) -> np.ndarray:
+    """A guide painted on ``mesh`` as the attribute ``name``, per vertex (V, 3) in object space: a vector
+    attribute as it is, a colour one as 2 x its displayed value - 1 (mid grey: none), per face corner
+    averaged over each vertex's corners. ValueError where there is no such attribute of a usable kind.
+    """
+    attr = mesh.attributes.get(name) if name else None
+    if attr is None:
+        raise ValueError(f"mesh '{mesh.name}' has no attribute '{name}' for the guide")
+    if attr.data_type == "FLOAT_VECTOR":
+        values = np.empty(len(attr.data) * 3, np.float64)
+        attr.data.foreach_get("vector", values)
+        values = values.reshape(-1, 3)
+    elif attr.data_type in ("FLOAT_COLOR", "BYTE_COLOR"):
+        rgba = np.empty(len(attr.data) * 4, np.float64)
+        attr.data.foreach_get("color_srgb", rgba)
+        values = 2.0 * rgba.reshape(-1, 4)[:, :3] - 1.0
+    else:
+        raise ValueError(f"attribute '{name}' is {attr.data_type}: a guide is a vector or colour attribute")
+    if attr.domain == "CORNER":
+        corner_vert = np.empty(len(mesh.loops), np.int64)
+        mesh.loops.foreach_get("vertex_index", corner_vert)
+        n_v = len(mesh.vertices)
+        sums = np.stack([np.bincount(corner_vert, values[:, k], n_v) for k in range(3)], axis=1)
+        values = sums / np.maximum(np.bincount(corner_vert, minlength=n_v), 1)[:, None]
+    elif attr.domain != "POINT":
+        raise ValueError(
+            f"attribute '{name}' is on the {attr.domain} domain: a guide is per vertex or corner"
+        )
+    if not np.isfinite(values).all():
+        raise ValueError(f"attribute '{name}' holds NaN or infinite values")
+    return values
+
+
+def guide_vectors(mesh: Any, guide: StrokeGuide) -> np.ndarray | None:
+    """The painted guide's vectors where ``guide`` reads one (``painted_guide``), else None."""
+    return painted_guide(mesh, guide.attribute) if guide.kind == "ATTRIBUTE" else None
 
 
 UNCHANGED = " (nothing was changed)"
@@ -186,14 +250,28 @@ def lapped_values(
     n_loops: int,
     tiles_per_unit: float,
     stroke_angle: float,
+    guide: StrokeGuide = DEFAULT_GUIDE,
+    painted: np.ndarray | None = None,
 ) -> tuple[np.ndarray, int, int]:
     """The LAPPED_ATTRIBUTES values (slots, corners, 3) of a mesh's ``base_arrays``, the patch count and
     the count of faces wider than a patch (``_split_faces``); ValueError (from the core) where its geometry
-    cannot be used.
+    cannot be used. ``painted``: the ATTRIBUTE guide's vectors per base vertex (``guide_vectors``).
     """
     co, tri_verts, tri_loops, polygons, hard = arrays
-    geo = MeshGeometry.of(*split_creases(co, tri_verts, CREASE_ANGLE, hard)[:2])
-    field = direction_field(geo)
+    positions, triangles, original = split_creases(co, tri_verts, CREASE_ANGLE, hard)
+    geo = MeshGeometry.of(positions, triangles)
+    if guide.kind == "ATTRIBUTE":
+        if painted is None:
+            raise ValueError("the guide is a painted attribute, and none was read")
+        vectors: np.ndarray | None = painted[original]
+    elif guide.kind == "NONE":
+        vectors = None
+    else:
+        way, _, axis = guide.kind.partition("_")
+        if way not in ("AROUND", "ALONG") or axis not in AXES:
+            raise ValueError(f"unknown guide {guide.kind!r}")
+        vectors = axis_guide(geo, axis, around=way == "AROUND")
+    field = direction_field(geo, vectors, guide_weight=guide.strength)
     # A narrower soft border than the core's default (0.15 of the radius, against 0.3): about as wide as
     # the shader's tile patches blend (TILE_BAND), and half the surface less in two patches' overlap,
     # where two stroke patterns at half the tone each read as broken strokes.
@@ -205,6 +283,8 @@ def lapped_values(
         slots=len(LAPPED_ATTRIBUTES),
         polygons=polygons,
         blend=LAPPED_BLEND,
+        spacing=min(LAPPED_SPACING / tiles_per_unit, geo.diagonal),
+        iterations=LAPPED_ITERATIONS,
     )
     out = np.zeros((len(LAPPED_ATTRIBUTES), n_loops, 3), np.float32)
     # Coordinates in object units: the stroke scale turns them into tiles (stroke_xform in the shader).
@@ -213,9 +293,13 @@ def lapped_values(
     return out, len(lp.seeds), _split_faces(polygons, lp.face_patch)
 
 
-def lapped_arrays(mesh: Any, tiles_per_unit: float, stroke_angle: float) -> tuple[np.ndarray, int, int]:
+def lapped_arrays(
+    mesh: Any, tiles_per_unit: float, stroke_angle: float, guide: StrokeGuide
+) -> tuple[np.ndarray, int, int]:
     """``lapped_values`` of a base mesh (read only)."""
-    return lapped_values(base_arrays(mesh), len(mesh.loops), tiles_per_unit, stroke_angle)
+    return lapped_values(
+        base_arrays(mesh), len(mesh.loops), tiles_per_unit, stroke_angle, guide, guide_vectors(mesh, guide)
+    )
 
 
 # On a mesh: its lapped patches were written by Hatch Materials (EEVEE), which Remove Hatching takes away;
@@ -261,7 +345,10 @@ def unwrap_lapped(context: Any, objects: list[Any]) -> LappedSummary:
     for mesh, obj in _meshes(objects).values():
         try:
             values, patches, split = lapped_arrays(
-                mesh, obj.tam_hatching.stroke_scale, stroke_angle(obj, context.scene)
+                mesh,
+                obj.tam_hatching.stroke_scale,
+                stroke_angle(obj, context.scene),
+                stroke_guide(obj.tam_hatching),
             )
         except ValueError as exc:
             raise UnwrapError(f"'{obj.name}': {exc}{UNCHANGED}") from exc

@@ -82,6 +82,12 @@ class TAM_PT_object(_ObjectPanel, bpy.types.Panel):
                 for i, line in enumerate(mesh_batches.uv_density_note(mesh, layer)):
                     col.label(text=line, icon="INFO" if i == 0 else "BLANK1")
             col.operator("tam.unwrap_for_hatching", icon="UV")
+            # Unwrap for Hatching and the patches made on render follow the guide.
+            _prop(col, settings, "stroke_guide")
+            if getattr(settings, "stroke_guide", "") == "ATTRIBUTE":
+                col.prop_search(settings, "guide_attribute", mesh, "attributes")
+            if getattr(settings, "stroke_guide", "") != "NONE":
+                _prop(col, settings, "guide_strength")
         else:
             _prop(col, settings, "uv_map")
         _prop(col, settings, "stroke_scale")

@@ -5,7 +5,7 @@ import pytest
 
 from helpers import meshes
 from helpers.meshes import untidy_mesh
-from tam_hatching.core.direction_field import direction_field
+from tam_hatching.core.direction_field import axis_guide, direction_field
 from tam_hatching.core.mesh_geometry import MeshGeometry
 
 
@@ -56,6 +56,48 @@ def test_sphere_field_with_a_guide_is_smooth_and_follows_the_guide():
     assert np.median(_line_angle_deg(f.direction[away], meridian)) <= 10
 
 
+def test_sphere_field_around_an_axis_runs_in_rings():
+    p, t = meshes.sphere()
+    geo = MeshGeometry.of(p, t)
+    away = np.abs(p[:, 2]) < 0.8
+    ring = np.cross([0, 0, 1.0], p[away])
+    ring /= np.linalg.norm(ring, axis=1, keepdims=True)
+    around = direction_field(geo, axis_guide(geo, "Z", around=True))
+    assert np.median(_line_angle_deg(around.direction[away], ring)) <= 10
+    assert _edge_change_deg(geo, around).mean() <= 4
+    # Control: the same guide along the axis gives meridians, across the rings.
+    along = direction_field(geo, axis_guide(geo, "Z", around=False))
+    assert np.median(_line_angle_deg(along.direction[away], ring)) >= 80
+
+
+def test_a_per_vertex_guide_acts_only_where_it_is_given():
+    p, t = meshes.sphere()
+    geo = MeshGeometry.of(p, t)
+    ring = axis_guide(geo, "Z", around=True)
+    east = p[:, 0] > 0.2
+    half = np.where(east[:, None], ring, 0.0)  # zero rows: no guide on the west
+    f = direction_field(geo, half, guide_weight=4.0)
+    ring_unit = ring / np.maximum(np.linalg.norm(ring, axis=1, keepdims=True), 1e-12)
+    band = east & (np.abs(p[:, 2]) < 0.8)
+    assert np.median(_line_angle_deg(f.direction[band], ring_unit[band])) <= 10
+    assert np.isfinite(f.direction).all()
+    assert np.allclose(np.linalg.norm(f.direction, axis=1), 1)
+
+
+def test_rings_about_a_planes_normal_fall_back_to_the_default_guide():
+    # A flat grid in the xy plane: rings about Z have no direction anywhere on it.
+    n = 8
+    x, y = np.meshgrid(np.arange(n + 1.0), np.arange(n + 1.0))
+    p = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    i = np.arange(n * (n + 1)).reshape(n, n + 1)[:, :n].ravel()
+    t = np.concatenate([np.column_stack([i, i + 1, i + n + 2]), np.column_stack([i, i + n + 2, i + n + 1])])
+    geo = MeshGeometry.of(p, t)
+    assert np.abs(axis_guide(geo, "Z", around=True)).max() < 1e-9
+    f = direction_field(geo, axis_guide(geo, "Z", around=True))
+    assert np.isfinite(f.direction).all()
+    assert np.allclose(np.linalg.norm(f.direction, axis=1), 1)
+
+
 def test_cross_field_on_the_torus_follows_both_principal_directions():
     p, t, tube = meshes.torus()
     f = direction_field(MeshGeometry.of(p, t), symmetry=4)
@@ -83,6 +125,8 @@ def test_untidy_mesh_gives_a_finite_unit_field():
         ({"guide": (0, np.nan, 1)}, "guide"),
         ({"guide": (1, 0)}, "guide"),
         ({"guide_weight": -1.0}, "guide_weight"),
+        ({"guide": np.zeros((5, 3))}, "guide"),
+        ({"guide": np.full((12 * 6, 3), np.nan)}, "guide"),
     ],
 )
 def test_bad_parameters_are_refused(kwargs, match):

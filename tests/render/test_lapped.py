@@ -20,6 +20,7 @@ from helpers.form import (
     grid,
     hatched,
     interior,
+    stroke_angles,
     tube_file,
     tube_inside,
 )
@@ -91,6 +92,9 @@ bpy.context.view_layer.update()
 res_out["monkey hits"] = principal_directions(monkey, int(sys.argv[4]), torus=False)[0].tolist()
 res_out["monkey lapped unwrap"] = unwrap(monkey, "LAPPED")
 res_out["monkey lapped"] = render_png(f"{out}/monkey_lapped.png")
+monkey.tam_hatching.stroke_guide = "NONE"  # the curvature alone (the control of the default guide)
+res_out["monkey form only unwrap"] = unwrap(monkey, "LAPPED")
+res_out["monkey form only"] = render_png(f"{out}/monkey_form_only.png")
 res_out["monkey smart unwrap"] = unwrap(monkey, "SMART_UV")
 monkey.tam_hatching.stroke_scale = uv_scale(monkey, 4.0)
 res_out["monkey smart"] = render_png(f"{out}/monkey_smart.png")
@@ -102,7 +106,8 @@ emit(res_out)
 def test_lapped_strokes_follow_the_form(tmp_path, tmp_path_factory, blender_user_dirs):
     tam = tam_file(tmp_path_factory)
     r = run_bpy(FORM, args=[str(tam), str(tmp_path), str(RES), str(STEP)], user_dirs=blender_user_dirs).result
-    for key in ("torus lapped unwrap", "torus smart unwrap", "monkey lapped unwrap", "monkey smart unwrap"):
+    unwraps = ("torus lapped", "torus smart", "monkey lapped", "monkey form only", "monkey smart")
+    for key in (f"{name} unwrap" for name in unwraps):
         assert r[key] == ["FINISHED"]
     assert r["torus lapped attributes after smart"] == []  # the Smart UV method replaces the patches
 
@@ -112,7 +117,14 @@ def test_lapped_strokes_follow_the_form(tmp_path, tmp_path_factory, blender_user
         "monkey": interior(np.isfinite(np.array(r["monkey hits"]))),
     }
     figures = {}
-    for name in ("torus lapped", "torus smart", "torus box", "monkey lapped", "monkey smart"):
+    for name in (
+        "torus lapped",
+        "torus smart",
+        "torus box",
+        "monkey lapped",
+        "monkey form only",
+        "monkey smart",
+    ):
         d = darkness(r[name])
         shape = name.split()[0]
         mask = inside[shape] & grid(hatched(d), STEP, inside[shape].shape)
@@ -129,13 +141,15 @@ def test_lapped_strokes_follow_the_form(tmp_path, tmp_path_factory, blender_user
     # map's islands and the box projection turn them every way (measured 6.9 against 26.3 and 25.2).
     assert figures["torus lapped"]["median angle"] <= 15.0
     assert figures["torus smart"]["median angle"] > 20.0 and figures["torus box"]["median angle"] > 20.0
-    # Orientation disorder: below both others on the torus (measured 0.033, Smart UV 0.074, box 0.043),
-    # below Smart UV on Suzanne (0.233 against 0.274).
-    assert figures["torus lapped"]["disorder"] <= 0.04
+    # Orientation disorder: 0.03 or less on the torus and below both others (measured 0.026, Smart UV
+    # 0.075, box 0.042). On Suzanne the default guide, rings about the object's Z where the head is round,
+    # against the curvature alone (control) and Smart UV: 0.166 against 0.21 and 0.266.
+    assert figures["torus lapped"]["disorder"] <= 0.03
     assert figures["torus lapped"]["disorder"] < min(
         figures["torus smart"]["disorder"], figures["torus box"]["disorder"]
     )
-    assert figures["monkey lapped"]["disorder"] < figures["monkey smart"]["disorder"]
+    assert figures["monkey lapped"]["disorder"] < figures["monkey form only"]["disorder"] - 0.02
+    assert figures["monkey form only"]["disorder"] < figures["monkey smart"]["disorder"]
 
 
 TONE = (
@@ -408,3 +422,78 @@ def test_lapped_strokes_stick_to_a_deforming_mesh(tmp_path, tmp_path_factory, bl
         assert residual[f"BOX {motion}"] > 0.1, motion
         assert residual[f"LAPPED {motion}"] <= 0.02, motion
     assert residual["LAPPED located"] <= 0.02
+
+
+GUIDES = (
+    SCENE_PRELUDE
+    + r"""
+tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
+setup_render(res=res)
+tam = load_tam(tam_path)
+add_camera(location=(0, -5, 0), rotation=(math.pi / 2, 0, 0), ortho=2.4)
+aim_sun(add_sun(), (0.866, 0.5, 0.0))  # half tone in the middle of the front
+bpy.ops.mesh.primitive_uv_sphere_add(segments=48, ring_count=24)
+ball = bpy.context.object
+bpy.ops.object.shade_smooth()
+mesh = ball.data
+mesh.uv_layers.remove(mesh.uv_layers[0])  # patches made on render
+ball.tam_hatching.tam = tam
+ball.tam_hatching.stroke_scale = 6.0
+across = mesh.attributes.new("across", "FLOAT_VECTOR", "POINT")
+across.data.foreach_set("vector", [1.0, 0.0, 0.0] * len(mesh.vertices))
+upward = mesh.attributes.new("upward", "BYTE_COLOR", "CORNER")  # painted: mid grey, blue up
+upward.data.foreach_set("color_srgb", [0.5, 0.5, 1.0, 1.0] * len(mesh.loops))
+from tam_hatching.render.unwrap import DEFAULT_GUIDE
+
+result = {"defaults": [ball.tam_hatching.stroke_guide, ball.tam_hatching.guide_strength, list(DEFAULT_GUIDE)]}
+ball.tam_hatching.stroke_guide = "ATTRIBUTE"
+ball.tam_hatching.guide_strength = 8.0
+for name in ("across", "upward", "missing"):
+    ball.tam_hatching.guide_attribute = name
+    print(f"-- {name}", flush=True)
+    result[name] = render_png(f"{out}/{name}.png")
+# The operator refuses a missing attribute and changes nothing.
+bpy.ops.object.select_all(action="DESELECT")
+ball.select_set(True)
+bpy.context.view_layer.objects.active = ball
+names = sorted(a.name for a in mesh.attributes)
+try:
+    bpy.ops.tam.unwrap_for_hatching(method="LAPPED")
+    result["operator"] = "finished"
+except RuntimeError as exc:
+    result["operator"] = str(exc)
+result["unchanged"] = sorted(a.name for a in mesh.attributes) == names
+ball.tam_hatching.guide_attribute = "upward"
+result["operator upward"] = sorted(bpy.ops.tam.unwrap_for_hatching(method="LAPPED"))
+result["operator upward png"] = render_png(f"{out}/operator_upward.png")
+emit(result)
+"""
+)
+
+
+def test_a_painted_guide_turns_the_strokes(tmp_path, tmp_path_factory, blender_user_dirs):
+    res = 240
+    tam = tam_file(tmp_path_factory)
+    run = run_bpy(GUIDES, args=[str(tam), str(tmp_path), str(res)], user_dirs=blender_user_dirs)
+    r = run.result
+    # The object's default guide is the one the core's callers assume (unwrap.DEFAULT_GUIDE).
+    assert r["defaults"] == ["AROUND_Z", 2.0, ["AROUND_Z", 2.0, ""]]
+    yy, xx = np.mgrid[:res, :res]
+    front = np.hypot(xx - res / 2, yy - res / 2) < 0.3 * res  # the sphere's radius is 0.42 res
+
+    def across_share(name):
+        """Share of the front's hatched pixels whose strokes run within 30 degrees of horizontal."""
+        d = darkness(r[name])
+        a = stroke_angles(d) % 180.0
+        mask = front & hatched(d)
+        return float((np.minimum(a, 180.0 - a)[mask] < 30.0).mean())
+
+    shares = {name: across_share(name) for name in ("across", "upward", "missing", "operator upward png")}
+    print(shares)
+    # A vector attribute along X: strokes across the view; a colour painted blue (up): strokes upright.
+    assert shares["across"] > 0.6 and shares["upward"] < 0.25
+    assert shares["operator upward png"] < 0.25  # Unwrap for Hatching reads it as render does
+    # A missing attribute: a note, and the curvature alone (none on a sphere: the +Z fallback, upright).
+    assert "no attribute 'missing'" in run.stdout.split("-- missing")[1]
+    assert "no attribute 'missing'" in r["operator"] and "nothing was changed" in r["operator"]
+    assert r["unchanged"] and r["operator upward"] == ["FINISHED"]

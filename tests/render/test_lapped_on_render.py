@@ -20,7 +20,6 @@ from helpers.form import (
     grid,
     hatched,
     interior,
-    stroke_end_maps,
     tube_file,
     tube_inside,
 )
@@ -300,6 +299,9 @@ r = {"directions": principal_directions(torus, step).tolist()}
 r["stretched"] = render_png(f"{out}/stretched.png")
 torus.tam_hatching.uv_map = torus.data.uv_layers[0].name  # the control: the map named, so drawn
 r["named"] = render_png(f"{out}/named.png")
+torus.tam_hatching.uv_map = ""
+torus.data.uv_layers.remove(torus.data.uv_layers[0])
+r["no map"] = render_png(f"{out}/no_map.png")
 emit(r)
 """
 )
@@ -320,13 +322,14 @@ def test_a_stretched_uv_map_is_drawn_through_lapped_patches(tmp_path, tmp_path_f
     print({k: round(v, 2) for k, v in figures.items()})
     assert "'Torus': its UV map is stretched more than 8 to 1 over 100% of the surface" in run.stdout
     assert figures["stretched"] <= 15.0  # as the torus without a UV map (test above)
-    # The squashed map drawn: every stroke drawn out into a line around the tube, so the strokes' ends (the
-    # darkness' change along them against across them) fall: 0.218 against the patches' 0.303.
-    ends = {}
-    for k in figures:
-        d = darkness(run.result[k])
-        mask = inside & grid(hatched(d), STEP, inside.shape)
-        along, across = (grid(m, STEP, inside.shape)[mask].mean() for m in stroke_end_maps(d))
-        ends[k] = float(along / across)
-    print("stroke ends", {k: round(v, 3) for k, v in ends.items()})
-    assert ends["named"] < 0.85 * ends["stretched"]
+    # Drawn as the same torus without a UV map is: the same patches, pixel for pixel. The control, the
+    # squashed map drawn (its strokes run out into lines around the tube), differs over 0.56 of the torus.
+    stretched, no_map, named = (darkness(run.result[k]) for k in ("stretched", "no map", "named"))
+    on = np.kron(inside, np.ones((STEP, STEP), bool))
+    differ = {
+        "no map": int((stretched != no_map).sum()),
+        "named": float((np.abs(stretched - named) > 0.1)[on].mean()),
+    }
+    print("differing", differ)
+    assert np.array_equal(stretched, no_map)
+    assert differ["named"] > 0.3
