@@ -212,18 +212,18 @@ def test_lapped_patch_borders_show_no_seam(tmp_path, tmp_path_factory, blender_u
         print(name, "border / interior:", {k: round(float(v), 3) for k, v in f.items()})
     for shape in ("torus", "monkey"):
         f = ratios[f"{shape} blend"]
-        # The tone changes across borders about as much as inside patches (measured 1.06 on the torus,
-        # 1.22 on Suzanne); the direction more on the torus, where neighbouring patches' coordinates
-        # disagree by a few degrees (1.75; Suzanne 1.09). A hard switch gives about the same (0.96 and
-        # 1.17; 1.88 and 1.08): these bound the blend, the stroke ends below tell it from a cut.
+        # The tone changes across borders about as much as inside patches (measured 1.08 on the torus,
+        # 1.27 on Suzanne); the direction a little more (1.12; Suzanne 1.27). A hard switch gives about the
+        # same (0.94 and 1.23; 1.51 and 1.22): these bound the blend, the stroke ends below tell it from a
+        # cut.
         assert f["tone"] <= 1.5, shape
         assert f["direction"] <= 2.0, shape
-        # The band keeps the tone: its mean within 0.02 of the hard switch's (measured 0.003 and 0.004;
+        # The band keeps the tone: its mean within 0.02 of the hard switch's (measured 0.008 and 0.005;
         # the engine broken to draw each slot at the whole tone, multiplied: 0.167 and 0.130).
         assert abs(f["tone offset"]) <= 0.02, shape
-    # Stroke ends: on the torus borders hold 1.67 x the interior's share (the blend band is a few px wide
-    # at this scale), where the hard switch ends every crossing stroke on the border (2.23). On Suzanne,
-    # whose strokes turn with the form everywhere, neither stands out (1.07, hard 1.13).
-    assert ratios["torus blend"]["stroke ends"] <= 1.95
-    assert ratios["torus hard"]["stroke ends"] > 1.95  # the control: the measure sees a seam
+    # Stroke ends: on the torus borders hold 1.30 x the interior's share (the blend band is a few px wide
+    # at this scale), where the hard switch ends every crossing stroke on the border (1.93). On Suzanne,
+    # whose strokes turn with the form everywhere, neither stands out (1.20, hard 1.20).
+    assert ratios["torus blend"]["stroke ends"] <= 1.6
+    assert ratios["torus hard"]["stroke ends"] > 1.6  # the control: the measure sees a seam
     assert ratios["monkey blend"]["stroke ends"] <= 1.3
