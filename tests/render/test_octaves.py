@@ -10,18 +10,18 @@ is the control that shows each measure can fail.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from helpers.blender import run_bpy
 from helpers.render_scene import SCENE_PRELUDE, darkness, read_png, tam_file
+from helpers.snippets import snippet
 from tam_hatching.core.measure import mid_grey_share, stroke_widths
 
 pytestmark = pytest.mark.blender
 
-SCRIPT = SCENE_PRELUDE + (Path(__file__).parents[1] / "helpers" / "snippets" / "octave_scenes.py").read_text()
+SCRIPT = SCENE_PRELUDE + snippet("octave_scenes")
 DARK = 0.35  # octave_scenes.DARK
 
 

@@ -4,9 +4,21 @@ inside and beyond the test TAM's levels, a floor under a sphere, a close-up, bro
 argv: TAM path, output folder.  Emits {name: png path}.
 """
 
-# ruff: noqa: F821  (SCENE_PRELUDE defines scene, setup_render, add_plane, ...)
 import math
 import sys
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .child import bpy, emit
+    from .scene_prelude import (
+        add_camera,
+        add_plane,
+        add_sun,
+        load_tam,
+        render_png,
+        scene,
+        setup_render,
+    )
 
 tam_path, out = sys.argv[1], sys.argv[2]
 files = {}
@@ -98,7 +110,7 @@ grid = 4
 verts = [
     (x - 2.0 + 0.5 * (x == 2 and y == 2), y - 2.0, 0.0) for y in range(grid + 1) for x in range(grid + 1)
 ]
-faces = [
+faces: list[tuple[int, ...]] = [
     (y * 5 + x, y * 5 + x + 1, (y + 1) * 5 + x + 1, (y + 1) * 5 + x) for y in range(grid) for x in range(grid)
 ]
 verts += [
