@@ -15,31 +15,11 @@ import pytest
 
 from helpers.blender import run_bpy
 from helpers.render_scene import SCENE_PRELUDE, darkness, read_png, tam_file
+from helpers.snippets import snippet
 
 pytestmark = pytest.mark.blender
 
-SUZANNE = (
-    SCENE_PRELUDE
-    + r"""
-out = sys.argv[1]
-setup_render(res=160, tones=16, size=64, levels=2)  # the built-in default TAM, small: quick to generate
-bpy.ops.mesh.primitive_monkey_add(size=2)
-ob = bpy.context.object
-ob.modifiers.new("subsurf", "SUBSURF").render_levels = 1
-bpy.ops.object.shade_smooth()
-add_camera(location=(0, -5.5, 0.3), rotation=(math.radians(87), 0, 0))
-aim_sun(add_sun(), (0.5, 1.0, -0.6))
-scene.tam_hatching.use_shadows = True
-res = {}
-for scheme in ("VOLUME", "THRESHOLD", "BLEND6"):
-    ob.tam_hatching.scheme = scheme
-    res[scheme] = render_png(f"{out}/suzanne_{scheme}.png")
-ob.tam_hatching.scheme = "VOLUME"
-ob.tam_hatching.lighting = "VERTEX"
-gouraud = render_png(f"{out}/suzanne_vertex_lighting.png")
-emit({"files": res, "gouraud": gouraud, "version": bpy.app.version_string})
-"""
-)
+SUZANNE = SCENE_PRELUDE + snippet("pipeline/suzanne")
 
 
 @pytest.mark.slow
@@ -67,47 +47,9 @@ def test_suzanne_all_schemes(tmp_path, blender_user_dirs):
     assert abs(gouraud.mean() - images["VOLUME"].mean()) < 0.03
 
 
-ANIMATION_SAVE = (
-    SCENE_PRELUDE
-    + r"""
-tam_path, blend, out = sys.argv[1], sys.argv[2], sys.argv[3]
-setup_render(res=96)
-tam = load_tam(tam_path, "anim")
-bpy.ops.mesh.primitive_uv_sphere_add(segments=24, ring_count=12)
-ob = bpy.context.object
-ob.tam_hatching.tam = tam
-ob.tam_hatching.stroke_scale = 2.0
-for f, x in ((1, -0.6), (4, 0.6)):
-    ob.location = (x, 0.0, 0.0)
-    ob.rotation_euler = (0.0, 0.0, x)
-    ob.keyframe_insert("location", frame=f)
-    ob.keyframe_insert("rotation_euler", frame=f)
-add_camera(location=(0, -5, 0), rotation=(math.pi / 2, 0, 0))
-sun = add_sun()
-aim_sun(sun, (0.4, 1.0, -0.5))
-scene.tam_hatching.use_shadows = True
-scene.frame_start, scene.frame_end = 1, 4
-scene.render.filepath = out + "/full_"
-bpy.ops.wm.save_as_mainfile(filepath=blend)
-bpy.ops.render.render(animation=True)
-emit(sorted(os.listdir(out)))
-"""
-)
+ANIMATION_SAVE = SCENE_PRELUDE + snippet("pipeline/animation_save")
 
-ANIMATION_ONE_FRAME = r"""
-import sys
-import tam_hatching
-from tam_hatching.assets import datablocks as tam_assets
-tam_hatching.register()
-blend, out = sys.argv[1], sys.argv[2]
-bpy.ops.wm.open_mainfile(filepath=blend)
-scene = bpy.context.scene
-scene.frame_set(3)
-scene.render.filepath = out + "/alone_3.png"
-bpy.ops.render.render(write_still=True)
-tam = tam_assets.get_tam_for_object(bpy.data.objects["Sphere"])
-emit({"sizes": list(tam.sizes), "tones": len(tam.tones), "carriers": [b.name for b in tam_assets.all_tams()]})
-"""
+ANIMATION_ONE_FRAME = snippet("pipeline/animation_one_frame")
 
 
 @pytest.mark.slow
@@ -116,8 +58,7 @@ def test_animation_and_farm_determinism(tmp_path, tmp_path_factory, blender_user
     blend = tmp_path / "anim.blend"
     out = tmp_path / "frames"
     out.mkdir()
-    code = "import os\n" + ANIMATION_SAVE
-    run = run_bpy(code, args=[str(tam), str(blend), str(out)], user_dirs=blender_user_dirs)
+    run = run_bpy(ANIMATION_SAVE, args=[str(tam), str(blend), str(out)], user_dirs=blender_user_dirs)
     assert run.result == [f"full_{f:04d}.png" for f in range(1, 5)]
     frames = [read_png(out / f"full_{f:04d}.png") for f in range(1, 5)]
     for a, b in itertools.pairwise(frames):
@@ -132,55 +73,7 @@ def test_animation_and_farm_determinism(tmp_path, tmp_path_factory, blender_user
     assert np.array_equal(alone, frames[2])
 
 
-EDGE_CASES = (
-    SCENE_PRELUDE
-    + r"""
-out = sys.argv[1]
-setup_render(res=64, tones=16, size=64, levels=2)
-report = {}
-
-# No camera: a clear error.
-bpy.ops.mesh.primitive_plane_add()
-try:
-    bpy.ops.render.render(write_still=False)
-    report["no_camera"] = "rendered"
-except RuntimeError as e:
-    report["no_camera"] = str(e)
-add_camera(location=(0, 0, 3))
-
-# No lights: headlight along the view; a plane facing the camera is paper, tilted ones get ink.
-report["no_lights"] = render_png(f"{out}/no_lights.png")
-bpy.context.object.rotation_euler = (math.radians(60), 0, 0)
-report["no_lights_tilted"] = render_png(f"{out}/no_lights_tilted.png")
-bpy.data.objects.remove(bpy.context.object)
-aim_sun(add_sun(), (0.3, 0.5, -1.0))
-
-# No UV map: box projection from object coordinates.
-bpy.ops.mesh.primitive_uv_sphere_add(radius=1.0)
-sphere = bpy.context.object
-while sphere.data.uv_layers:
-    sphere.data.uv_layers.remove(sphere.data.uv_layers[0])
-scene.tam_hatching.lapped_on_render = False  # not patches made on render
-report["no_uvs"] = render_png(f"{out}/no_uvs.png")
-
-# An empty mesh next to it, and a mesh of loose vertices only.
-empty = bpy.data.objects.new("empty_mesh", bpy.data.meshes.new("empty"))
-scene.collection.objects.link(empty)
-verts = bpy.data.meshes.new("verts")
-verts.from_pydata([(0, 0, 0), (1, 0, 0)], [], [])
-scene.collection.objects.link(bpy.data.objects.new("verts", verts))
-report["empty"] = render_png(f"{out}/empty.png")
-
-# Extreme resolutions.
-scene.render.resolution_x = scene.render.resolution_y = 100  # Blender's minimum is 4 pixels: use 1 %
-scene.render.resolution_percentage = 1
-report["one_pixel"] = render_png(f"{out}/one.png")
-scene.render.resolution_percentage = 100
-scene.render.resolution_x = scene.render.resolution_y = 4096
-report["huge"] = render_png(f"{out}/huge.png")
-emit(report)
-"""
-)
+EDGE_CASES = SCENE_PRELUDE + snippet("pipeline/edge_cases")
 
 
 @pytest.mark.slow
@@ -199,30 +92,7 @@ def test_edge_cases(tmp_path, blender_user_dirs):
     assert huge.shape[:2] == (4096, 4096) and huge[..., :3].min() < 100
 
 
-CAMERAS = (
-    SCENE_PRELUDE
-    + r"""
-out = sys.argv[1]
-setup_render(res=120, res_y=80, tones=16, size=64, levels=2)
-# A dark square (tone offset 1) at the origin, seen from above.
-sq = add_plane(size=0.5)
-sq.tam_hatching.tone_offset = 1.0
-cam = add_camera(location=(0, 0, 5), ortho=4.0)
-add_sun()
-res = {}
-res["ortho"] = render_png(f"{out}/ortho.png")
-cam.data.shift_x = 0.25
-res["ortho_shift"] = render_png(f"{out}/ortho_shift.png")
-cam.data.type = "PERSP"
-cam.data.shift_x = 0.0
-res["persp"] = render_png(f"{out}/persp.png")
-cam.data.shift_y = -0.2
-res["persp_shift"] = render_png(f"{out}/persp_shift.png")
-scene.render.resolution_percentage = 50
-res["half"] = render_png(f"{out}/half.png")
-emit(res)
-"""
-)
+CAMERAS = SCENE_PRELUDE + snippet("pipeline/cameras")
 
 
 def _centroid(path) -> tuple[float, float]:
@@ -249,38 +119,7 @@ def test_cameras(tmp_path, blender_user_dirs):
     assert read_png(r["half"]).shape[:2] == (40, 60)
 
 
-DEPTH_INSTANCES = (
-    SCENE_PRELUDE
-    + r"""
-out = sys.argv[1]
-setup_render(res=100, tones=16, size=64, levels=2)
-add_camera(location=(0, 0, 10), ortho=10.0)
-add_sun()
-# A dark square in front of (above) a large white one, drawn first: depth testing must keep it on top.
-back = add_plane(size=8.0, location=(0, 0, 0))
-back.tam_hatching.ambient = 1.0
-front = add_plane(size=2.0, location=(0, 0, 1))
-front.tam_hatching.tone_offset = 1.0
-res = {"depth": render_png(f"{out}/depth.png")}
-front.location.z = -1.0  # now behind: hidden
-res["hidden"] = render_png(f"{out}/hidden.png")
-bpy.data.objects.remove(back)
-# Instances: an array modifier (3 copies, 3 units apart) and a collection instance 3 units up.
-front.location = (-3.0, 0.0, 0.0)
-arr = front.modifiers.new("array", "ARRAY")
-arr.count = 3
-arr.relative_offset_displace = (1.5, 0.0, 0.0)
-coll = bpy.data.collections.new("inst")
-coll.objects.link(front)
-inst = bpy.data.objects.new("instance", None)
-inst.instance_type = "COLLECTION"
-inst.instance_collection = coll
-inst.location = (0.0, 3.0, 0.0)
-scene.collection.objects.link(inst)
-res["instances"] = render_png(f"{out}/instances.png")
-emit(res)
-"""
-)
+DEPTH_INSTANCES = SCENE_PRELUDE + snippet("pipeline/depth_instances")
 
 
 def test_depth_and_instances(tmp_path, blender_user_dirs):
@@ -298,52 +137,7 @@ def test_depth_and_instances(tmp_path, blender_user_dirs):
     assert inst[5:10, :].mean() < 0.05
 
 
-LOOKS = (
-    SCENE_PRELUDE
-    + r"""
-tam_path, color_tam_path, out = sys.argv[1], sys.argv[2], sys.argv[3]
-setup_render(res=96)
-res = {}
-add_camera(location=(0, 0, 3), ortho=2.0)
-sun = add_sun(theta=math.acos(0.5))  # darkness 0.5
-plane = add_plane(size=2.0, tam=load_tam(color_tam_path, "colour"), scale=2.0)
-res["colour"] = render_png(f"{out}/colour.png")
-
-# Paper colour and a transparent film.
-plane.tam_hatching.tam = load_tam(tam_path)
-scene.tam_hatching.paper_color = (1.0, 0.8, 0.6)
-plane.scale = (0.5, 0.5, 1.0)
-res["paper"] = render_png(f"{out}/paper.png")
-scene.render.film_transparent = True
-res["transparent"] = render_png(f"{out}/transparent.png")
-scene.render.film_transparent = False
-scene.tam_hatching.paper_color = (1.0, 1.0, 1.0)
-plane.scale = (1.0, 1.0, 1.0)
-
-# Threshold scheme with a modulation image: left half black, right half white.
-img = bpy.data.images.new("mod", 8, 8)
-px = np.ones((8, 8, 4), np.float32)
-px[:, :4, :3] = 0.0
-img.pixels.foreach_set(px.ravel())
-plane.tam_hatching.scheme = "THRESHOLD"
-sun.rotation_euler = (math.acos(0.75), 0.0, 0.0)  # darkness 0.25
-res["unmodulated"] = render_png(f"{out}/unmodulated.png")
-plane.tam_hatching.modulation_image = img
-plane.tam_hatching.modulation_strength = 0.5
-res["modulated"] = render_png(f"{out}/modulated.png")
-
-# Shadows: a small plane hovering over the lit one; the sun casts its shadow 0.25 units toward +x.
-plane.tam_hatching.modulation_image = None
-plane.tam_hatching.scheme = "VOLUME"
-aim_sun(sun, (0.5, 0.0, -1.0))
-add_plane(size=0.6, location=(0.0, 0.0, 0.5)).tam_hatching.ambient = 1.0
-scene.tam_hatching.use_shadows = True
-res["shadow"] = render_png(f"{out}/shadow.png")
-scene.tam_hatching.use_shadows = False
-res["no_shadow"] = render_png(f"{out}/no_shadow.png")
-emit(res)
-"""
-)
+LOOKS = SCENE_PRELUDE + snippet("pipeline/looks")
 
 
 @pytest.mark.slow
@@ -376,30 +170,7 @@ def test_looks(tmp_path, tmp_path_factory, blender_user_dirs):
     assert abs(shadowed[away].mean() - lit[away].mean()) < 0.01
 
 
-LINES = (
-    SCENE_PRELUDE
-    + r"""
-out = sys.argv[1]
-setup_render(res=96, tones=16, size=64, levels=2)
-bpy.ops.mesh.primitive_cube_add(size=1.0)
-cube = bpy.context.object
-cube.rotation_euler = (math.radians(35), 0.0, math.radians(45))  # two faces in view, a crease between
-cube.tam_hatching.ambient = 1.0  # paper everywhere: only lines can ink
-add_camera(location=(0, 0, 5), ortho=2.5)
-add_sun()
-s = scene.tam_hatching
-res = {"off": render_png(f"{out}/off.png")}
-s.use_lines = True
-s.line_width = 2.0
-s.use_creases = False
-res["silhouette"] = render_png(f"{out}/silhouette.png")
-s.use_creases = True
-res["creases"] = render_png(f"{out}/creases.png")
-s.line_color = (1.0, 0.0, 0.0)
-res["red"] = render_png(f"{out}/red.png")
-emit(res)
-"""
-)
+LINES = SCENE_PRELUDE + snippet("pipeline/lines")
 
 
 @pytest.mark.slow
@@ -418,28 +189,7 @@ def test_lines(tmp_path, blender_user_dirs):
 # across the image, 8 texels each: about one per pixel on screen. Sampled at full resolution they alias
 # into two broad dark and light bands across the frame; filtered (mip levels picked from the UV
 # derivatives) they read as their mean, like a flat image of that luminance.
-MIP_STRIPES = (
-    SCENE_PRELUDE
-    + r"""
-out = sys.argv[1]
-setup_render(res=128)
-plane = add_plane(size=2.0, tam=load_tam(sys.argv[2]), scale=4.0)
-add_camera(location=(0.0, 0.0, 4.0), ortho=2.0)
-add_sun()
-u = (np.arange(1024) + 0.5) / 1024
-stripes = np.where(np.sin(2 * np.pi * 130 * u) > 0, 1.0, 0.0)
-res = {}
-for name, lum in (("stripes", stripes), ("flat", np.full(1024, stripes.mean()))):
-    img = bpy.data.images.new(name, 1024, 16)
-    img.colorspace_settings.name = "Non-Color"  # pixel values are the luminance
-    px = np.ones((16, 1024, 4), np.float32)
-    px[..., :3] = lum[None, :, None]
-    img.pixels.foreach_set(px.ravel())
-    plane.tam_hatching.modulation_image = img
-    res[name] = render_png(f"{out}/mod_{name}.png")
-emit(res)
-"""
-)
+MIP_STRIPES = SCENE_PRELUDE + snippet("pipeline/mip_stripes")
 
 
 def test_a_modulation_image_small_on_screen_is_filtered(tmp_path, tmp_path_factory, blender_user_dirs):
