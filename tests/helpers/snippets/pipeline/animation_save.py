@@ -1,4 +1,4 @@
-"""Blender snippet of tests/render/test_pipeline.py (ANIMATION_SAVE), run after SCENE_PRELUDE."""
+"""Blender snippet of tests/render/test_pipeline.py (ANIMATION_SAVE), run after scene_prelude."""
 
 import os
 from typing import TYPE_CHECKING

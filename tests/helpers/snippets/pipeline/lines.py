@@ -1,4 +1,4 @@
-"""Blender snippet of tests/render/test_pipeline.py (LINES), run after SCENE_PRELUDE."""
+"""Blender snippet of tests/render/test_pipeline.py (LINES), run after scene_prelude."""
 
 from typing import TYPE_CHECKING
 
