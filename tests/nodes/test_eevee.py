@@ -28,53 +28,11 @@ from helpers.render_scene import (
     tam_file,
 )
 from helpers.samples import COLOR_PALETTE
+from helpers.snippets import snippet
 
 pytestmark = pytest.mark.blender
 
-EEVEE_PRELUDE = (
-    SCENE_PRELUDE
-    + r"""
-from tam_hatching import jobs
-from tam_hatching.nodes import eevee_group, eevee_materials, eevee_operators, tam_images
-
-
-def setup_eevee(res=128, view="Standard"):
-    setup_render(res=res, tone_from="SCENE")  # the engine's tone as EEVEE's light and shade
-    scene.render.engine = eevee_group.EEVEE_ENGINE
-    scene.eevee.taa_render_samples = 1
-    scene.view_settings.view_transform = view
-    scene.render.film_transparent = True
-
-
-def node_material(name):
-    m = bpy.data.materials.new(name)
-    compat.use_node_tree(m)
-    return m
-
-
-def white_material(ob, name=None, color=(0.8, 0.8, 0.8, 1.0)):
-    m = node_material(name or ob.name)
-    bsdf = m.node_tree.nodes["Principled BSDF"]
-    bsdf.inputs["Base Color"].default_value = color
-    bsdf.inputs["Roughness"].default_value = 1.0
-    ob.data.materials.append(m)
-    return m
-
-
-def hatch(objects):
-    res = eevee_materials.hatch_objects(objects, scene)
-    assert res.changed, res
-    return res
-
-
-def group_nodes(mat):
-    return eevee_materials.hatching_nodes(mat)
-
-
-def links_of(mat):
-    return [list(x) for x in eevee_materials.material_links(mat)]
-"""
-)
+EEVEE_PRELUDE = SCENE_PRELUDE + snippet("eevee/eevee_prelude")
 
 
 def luma_darkness(path: str) -> np.ndarray:
@@ -105,41 +63,7 @@ def stroke_correlation(path: str, reference: str, mask: np.ndarray, shift: int =
     return float((a * b).sum() / np.sqrt((a * a).sum() * (b * b).sum()))
 
 
-TONE = (
-    EEVEE_PRELUDE
-    + r"""
-tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
-setup_eevee(res=res, view=sys.argv[4] if len(sys.argv) > 4 else "Standard")
-world = bpy.data.worlds.new("grey")
-world.color = (0.05, 0.05, 0.05)
-scene.world = world
-tam = load_tam(tam_path)
-bpy.ops.mesh.primitive_uv_sphere_add(segments=32, ring_count=16, radius=1.0, location=(0, 0, 1))
-bpy.ops.object.shade_smooth()
-sphere = bpy.context.object
-bpy.ops.mesh.primitive_plane_add(size=8)
-plane = bpy.context.object
-for ob in (sphere, plane):
-    ob.tam_hatching.tam = tam
-    ob.tam_hatching.stroke_scale = 4.0
-    # The same tiling as the engine's: the node path takes its object offset but has no islands or patches.
-    ob.tam_hatching.tile_variation = False
-    white_material(ob)
-sun = aim_sun(add_sun(energy=2.0), (0.4, 0.6, -0.7))
-point = bpy.data.objects.new("point", bpy.data.lights.new("point", "POINT"))
-point.data.energy = 150.0
-point.location = (-3, -2, 3)
-scene.collection.objects.link(point)
-add_camera(location=(0, -7, 3.5), rotation=(math.radians(68), 0, 0))
-paths = {"plain": render_png(f"{out}/plain.png")}
-hatch([sphere, plane])
-paths["hatched"] = render_png(f"{out}/hatched.png")
-scene.render.engine = "TAM_HATCHING"
-scene.tam_hatching.use_shadows = True  # as EEVEE: the sun and the point light cast shadows
-paths["engine"] = render_png(f"{out}/engine.png")
-emit(paths)
-"""
-)
+TONE = EEVEE_PRELUDE + snippet("eevee/tone")
 
 
 @pytest.mark.slow
@@ -188,47 +112,7 @@ def test_eevee_tone_matches_unhatched_agx(tmp_path, tmp_path_factory, blender_us
     assert read_png(paths["hatched"])[..., :3][mask].max() == 255
 
 
-SATURATED = (
-    EEVEE_PRELUDE
-    + r"""
-from tam_hatching.nodes import view_curve
-tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
-setup_eevee(res=res, view="AgX")
-world = bpy.data.worlds.new("grey")
-world.color = (0.1, 0.1, 0.1)
-scene.world = world
-tam = load_tam(tam_path)
-bpy.ops.mesh.primitive_uv_sphere_add(segments=32, ring_count=16, radius=1.0, location=(0, 0, 1))
-bpy.ops.object.shade_smooth()
-sphere = bpy.context.object
-bpy.ops.mesh.primitive_plane_add(size=8)
-floor = bpy.context.object
-for ob, colour in ((sphere, (0.8, 0.02, 0.02, 1.0)), (floor, (0.05, 0.7, 0.05, 1.0))):
-    ob.tam_hatching.tam = tam
-    ob.tam_hatching.stroke_scale = 4.0
-    ob.tam_hatching.tile_variation = False
-    white_material(ob, color=colour)
-aim_sun(add_sun(energy=5.0), (0.3, 0.5, -0.8))
-add_camera(location=(0, -7, 3.5), rotation=(math.radians(68), 0, 0))
-paths = {"plain": render_png(f"{out}/plain.png")}
-floor.hide_render = True
-paths["sphere"] = render_png(f"{out}/sphere.png")
-floor.hide_render = False
-hatch([sphere, floor])
-paths["hatched"] = render_png(f"{out}/hatched.png")
-paths["lookup nodes"] = sum(
-    n.name.startswith(eevee_group.LUT_NODE) for g in bpy.data.node_groups for n in g.nodes
-)
-# The control: the group built without the colour lookup (the grey curve per channel alone).
-view_curve.color_management.luma_correction = lambda scene: None
-for g in bpy.data.node_groups:
-    if eevee_group.VIEW_KEY in g:
-        g[eevee_group.VIEW_KEY] = "measured again"
-hatch([sphere, floor])
-paths["without lookup"] = render_png(f"{out}/without.png")
-emit(paths)
-"""
-)
+SATURATED = EEVEE_PRELUDE + snippet("eevee/saturated")
 
 
 @pytest.mark.slow
@@ -256,30 +140,7 @@ def test_eevee_saturated_colours_under_agx_read_the_colour_lookup(
     assert all(a < b for a, b in zip(errors["hatched"], errors["without lookup"], strict=True))
 
 
-OBJECT_OFFSET = (
-    EEVEE_PRELUDE
-    + r"""
-tam_path, out = sys.argv[1], sys.argv[2]
-setup_eevee(res=256)
-scene.render.resolution_y = 128
-tam = load_tam(tam_path)
-# Two planes with the same UVs and one material, side by side: 128 px each, tiles of 64 px.
-planes = [add_plane(size=2.0, location=(x, 0, 0), tam=tam, scale=2.0) for x in (-1.0, 1.0)]
-m = white_material(planes[0])
-planes[1].data.materials.append(m)
-add_camera(location=(0, 0, 4), ortho=4.0)
-add_sun(energy=1.41)  # display 0.7 under Standard: darkness 0.3
-hatch(planes)
-expected = [list(pipeline.tile_vary(p.name, True, 0)[1:3]) + [0.0] for p in planes]
-res = {"on": render_png(f"{out}/on.png"), "stored_on": [list(p[eevee_group.TILE_PROP]) for p in planes]}
-res["expected"] = expected
-for p in planes:
-    p.tam_hatching.tile_variation = False  # the depsgraph handler stores the offset again: zero
-res["off"] = render_png(f"{out}/off.png")
-res["stored_off"] = [list(p[eevee_group.TILE_PROP]) for p in planes]
-emit(res)
-"""
-)
+OBJECT_OFFSET = EEVEE_PRELUDE + snippet("eevee/object_offset")
 
 
 @pytest.mark.slow
@@ -304,26 +165,7 @@ def test_eevee_object_tile_offset(tmp_path, tmp_path_factory, blender_user_dirs)
     assert abs(on) < 0.3
 
 
-SPACING = (
-    EEVEE_PRELUDE
-    + r"""
-tam_path, out = sys.argv[1], sys.argv[2]
-setup_eevee(res=256)
-tam = load_tam(tam_path)
-# Two tiles of the 128-texel finest level across the view at distance 1: one texel per pixel.
-plane = add_plane(size=40.0, tam=tam, scale=40.0 / (0.5 * 36.0 / 50.0))
-m = white_material(plane, color=(1.0, 1.0, 1.0, 1.0))
-m.node_tree.nodes["Principled BSDF"].inputs["Specular IOR Level"].default_value = 0.0
-cam = add_camera()
-add_sun(energy=1.41)  # display 0.7 under Standard: darkness 0.3
-hatch([plane])
-res = []
-for dist in (0.25, 1.0, 4.0):
-    cam.location = (0.0, 0.0, dist)
-    res.append(render_png(f"{out}/distance_{dist}.png"))
-emit(res)
-"""
-)
+SPACING = EEVEE_PRELUDE + snippet("eevee/spacing")
 
 
 @pytest.mark.slow
@@ -350,32 +192,7 @@ def test_eevee_constant_stroke_size(tmp_path, tmp_path_factory, blender_user_dir
     assert w_enlarged / w_near > 1.4 * 1.2
 
 
-COHERENCE = (
-    EEVEE_PRELUDE
-    + r"""
-tam_path, out = sys.argv[1], sys.argv[2]
-setup_eevee(res=128)
-tam = load_tam(tam_path)
-bpy.ops.mesh.primitive_uv_sphere_add(segments=32, ring_count=16, radius=1.0)
-bpy.ops.object.shade_smooth()
-ob = bpy.context.object
-ob.tam_hatching.tam = tam
-ob.tam_hatching.stroke_scale = 3.0
-m = white_material(ob)
-add_camera(location=(0, -4.2, 0), rotation=(math.pi / 2, 0, 0))
-aim_sun(add_sun(energy=3.0), (0.6, 1.0, -0.7))
-hatch([ob])
-node = group_nodes(m)[0]
-pairs = []
-for i, base in enumerate((0.0, 0.15, 0.3, 0.45, 0.6)):
-    names = []
-    for j, off in enumerate((base, base + 1.0 / 64.0)):
-        node.inputs["Tone Offset"].default_value = off
-        names.append(render_png(f"{out}/{i}_{j}.png"))
-    pairs.append(names)
-emit(pairs)
-"""
-)
+COHERENCE = EEVEE_PRELUDE + snippet("eevee/coherence")
 
 
 @pytest.mark.slow
@@ -391,86 +208,9 @@ def test_eevee_coherence(tmp_path, tmp_path_factory, blender_user_dirs):
     assert worst <= 1.0 / 255.0 + 1e-9
 
 
-ROUNDTRIP = (
-    EEVEE_PRELUDE
-    + r"""
-import hashlib
-tam_path, out = sys.argv[1], sys.argv[2]
-setup_eevee(res=64)
-tam = load_tam(tam_path)
-bpy.ops.mesh.primitive_uv_sphere_add(segments=16, ring_count=8)
-sphere = bpy.context.object
-m = white_material(sphere, "Sphere Material")
-# Something more than the default tree: a texture into the base colour.
-noise = m.node_tree.nodes.new("ShaderNodeTexNoise")
-m.node_tree.links.new(noise.outputs["Color"], m.node_tree.nodes["Principled BSDF"].inputs["Base Color"])
-bpy.ops.mesh.primitive_plane_add(size=4)
-plane = bpy.context.object  # no material
-for ob in (sphere, plane):
-    ob.tam_hatching.tam = tam
-    ob.select_set(True)
-bpy.context.view_layer.objects.active = sphere
+ROUNDTRIP = EEVEE_PRELUDE + snippet("eevee/state") + snippet("eevee/roundtrip")
 
-
-def state():
-    images = {}
-    for img in bpy.data.images:
-        if img.get(tam_images.HASH_KEY):
-            packed = hashlib.sha256(bytes(img.packed_file.data)).hexdigest() if img.packed_file else None
-            images[img.name] = [hashlib.sha256(tam_images.image_pixels(img).tobytes()).hexdigest(), packed]
-    mats = {mat.name: links_of(mat) for mat in bpy.data.materials}
-    groups = {g.name: [list(x) for x in eevee_materials._links(g)] for g in bpy.data.node_groups
-              if eevee_group.is_hatching_group(g)}
-    return {"materials": mats, "images": images, "groups": groups,
-            "plane_slots": len(plane.material_slots)}
-
-
-res = {"before": state()}
-bpy.ops.ed.undo_push(message="before hatching")
-assert bpy.ops.tam.hatch_materials() == {"FINISHED"}
-bpy.ops.ed.undo_push(message="Hatch Materials (EEVEE)")
-res["hatched"] = state()
-assert bpy.ops.tam.remove_hatching() == {"FINISHED"}
-bpy.ops.ed.undo_push(message="Remove Hatching")
-res["removed"] = state()
-bpy.ops.ed.undo()  # back to hatched
-sphere, plane = bpy.data.objects["Sphere"], bpy.data.objects["Plane"]
-res["undo_remove"] = state()
-bpy.ops.ed.undo()  # back to before
-sphere, plane = bpy.data.objects["Sphere"], bpy.data.objects["Plane"]
-res["undo_hatch"] = state()
-for ob in (sphere, plane):
-    ob.select_set(True)
-assert bpy.ops.tam.hatch_materials() == {"FINISHED"}
-res["hatched_again"] = state()
-bpy.ops.wm.save_as_mainfile(filepath=f"{out}/hatched.blend")
-res["reports"] = jobs.REPORTS
-emit(res)
-"""
-)
-
-RELOAD = (
-    EEVEE_PRELUDE
-    + r"""
-import hashlib
-path = sys.argv[1]
-bpy.ops.wm.open_mainfile(filepath=path)
-plane = bpy.data.objects["Plane"]
-"""
-    + ROUNDTRIP[ROUNDTRIP.index("def state():") : ROUNDTRIP.index('res = {"before"')]
-    + r"""
-res = {"reloaded": state()}
-# Append the hatched materials into another file.
-bpy.ops.wm.read_homefile(use_empty=True)
-with bpy.data.libraries.load(path, link=False) as (src, dst):
-    dst.materials = [n for n in src.materials]
-    dst.objects = ["Plane"]
-plane = dst.objects[0]
-bpy.context.scene.collection.objects.link(plane)
-res["appended"] = state()
-emit(res)
-"""
-)
+RELOAD = EEVEE_PRELUDE + snippet("eevee/state") + snippet("eevee/reload")
 
 
 @pytest.mark.slow
@@ -503,137 +243,7 @@ def test_eevee_insert_remove_undo_save_append(tmp_path, tmp_path_factory, blende
     assert again["appended"]["groups"] == hatched["groups"]
 
 
-BAD_INPUT = (
-    EEVEE_PRELUDE
-    + r"""
-import hashlib
-
-tam_path, out = sys.argv[1], sys.argv[2]
-setup_eevee(res=64)
-tam = load_tam(tam_path)
-cam = add_camera(location=(0, -5, 0), rotation=(math.pi / 2, 0, 0))
-aim_sun(add_sun(energy=2.0), (0.3, 1.0, -0.4))
-res = {}
-
-# A library file with a material, linked into this one.
-lib_mat = bpy.data.materials.new("Library Material")
-lib_mat.use_fake_user = True
-bpy.data.libraries.write(f"{out}/lib.blend", {lib_mat})
-bpy.data.materials.remove(lib_mat)
-with bpy.data.libraries.load(f"{out}/lib.blend", link=True) as (src, dst):
-    dst.materials = ["Library Material"]
-linked = dst.materials[0]
-
-
-def mesh(name, mat):
-    bpy.ops.mesh.primitive_cube_add(size=0.5)
-    ob = bpy.context.object
-    ob.name = name
-    ob.tam_hatching.tam = tam
-    ob.data.materials.append(mat)
-    return ob
-
-
-no_output = node_material("No Output")
-no_output.node_tree.nodes.remove(no_output.node_tree.nodes["Material Output"])
-no_surface = node_material("No Surface")
-no_surface.node_tree.links.remove(no_surface.node_tree.nodes["Material Output"].inputs["Surface"].links[0])
-several = node_material("Several Outputs")
-extra = several.node_tree.nodes.new("ShaderNodeOutputMaterial")
-extra.name = "Second Output"
-emission = several.node_tree.nodes.new("ShaderNodeEmission")
-several.node_tree.links.new(emission.outputs[0], extra.inputs["Surface"])
-several.node_tree.nodes["Material Output"].is_active_output = True
-objects = [mesh("A", no_output), mesh("B", no_surface), mesh("C", linked), mesh("D", several)]
-# E shares D's material but has another TAM: a warning, and D's group stays (no switching back and forth).
-other = load_tam(sys.argv[3], "other")
-shared = mesh("E", several)
-shared.tam_hatching.tam = other
-links_before = {m.name: links_of(m) for m in (no_output, no_surface, linked, several)}
-for ob in objects + [shared]:
-    ob.select_set(True)
-res["result"] = sorted(bpy.ops.tam.hatch_materials())
-bpy.context.view_layer.update()
-res["shared_group"] = group_nodes(several)[0].node_tree.get(eevee_group.SOURCE_KEY) == tam
-shared.hide_render = True
-res["reports"] = list(jobs.REPORTS)
-res["unchanged"] = {m.name: links_of(m) == links_before[m.name] for m in (no_output, no_surface, linked)}
-res["several_hatched"] = [n.name for n in group_nodes(several)]
-res["several_target"] = [lk.to_node.name for n in group_nodes(several) for lk in n.outputs["Shader"].links]
-res["second_output_untouched"] = extra.inputs["Surface"].links[0].from_node == emission
-
-# Nothing hatchable at all: an error, nothing changed.
-shared.select_set(False)
-for ob in objects:
-    ob.select_set(ob.name in ("A", "B"))
-jobs.REPORTS.clear()
-try:
-    bpy.ops.tam.hatch_materials()
-    res["none_hatchable"] = "finished"
-except RuntimeError as exc:
-    res["none_hatchable"] = str(exc)
-
-# The drivers follow the camera: a new lens and resolution give a new footprint.
-group = group_nodes(several)[0].node_tree
-cam.data.lens = 85.0
-scene.render.resolution_x = 96
-bpy.context.view_layer.update()
-res["footprint"] = [group.nodes["Footprint"].outputs[0].default_value, eevee_group.footprint(scene)[0]]
-cam.data.type = "ORTHO"
-cam.data.ortho_scale = 3.0
-bpy.context.view_layer.update()
-res["ortho"] = [group.nodes["Footprint"].outputs[0].default_value, 3.0 / 96,
-                group.nodes["Orthographic"].outputs[0].default_value]
-cam.data.type = "PERSP"
-# Relative stroke size: an image 960 pixels tall draws strokes twice as wide (the footprint doubles).
-res["stroke_size"] = {}
-for mode in ("RELATIVE", "ABSOLUTE"):
-    scene.tam_hatching.stroke_size = mode
-    scene.render.resolution_x, scene.render.resolution_y = 1280, 960
-    bpy.context.view_layer.update()
-    foot = group.nodes["Footprint"].outputs[0].default_value
-    res["stroke_size"][mode] = [foot, eevee_group.footprint(scene)[0]]
-scene.tam_hatching.stroke_size = "RELATIVE"
-scene.render.resolution_x, scene.render.resolution_y = 96, 128
-bpy.context.view_layer.update()
-
-
-def image_digest():
-    return sorted(hashlib.sha256(tam_images.image_pixels(img).tobytes()).hexdigest()
-                  for img in bpy.data.images if img.get(tam_images.HASH_KEY))
-
-
-# Editing a hatched mesh measures its UV density again.
-dense = objects[3]
-density_before = dense[eevee_group.DENSITY_PROP]
-uv = dense.data.uv_layers.active.data
-for loop in uv:
-    loop.uv = (loop.uv[0] * 0.5, loop.uv[1] * 0.5)
-dense.data.update()
-bpy.context.view_layer.update()
-res["density"] = [density_before, dense[eevee_group.DENSITY_PROP]]
-
-# Updating the object's TAM updates its images (same images, new pixels).
-carrier = objects[3].tam_hatching.tam
-names_before, digest_before = sorted(i.name for i in bpy.data.images), image_digest()
-tam_assets.write_tam(carrier, tamfile.load(sys.argv[3]))
-bpy.context.view_layer.update()
-res["images_same_names"] = sorted(i.name for i in bpy.data.images) == names_before
-res["images_changed"] = image_digest() != digest_before
-
-# The TAM deleted while in use: the group keeps its images and still draws.
-digest_kept = image_digest()
-bpy.data.node_groups.remove(carrier)
-bpy.context.view_layer.update()
-res["status"] = eevee_operators.group_status(group)
-res["images_kept"] = image_digest() == digest_kept
-objects[3].location = (0, 0, 0)
-for ob in objects[:3]:
-    ob.hide_render = True
-res["render"] = render_png(f"{out}/deleted_tam.png")
-emit(res)
-"""
-)
+BAD_INPUT = EEVEE_PRELUDE + snippet("eevee/bad_input")
 
 
 @pytest.mark.slow
@@ -678,30 +288,7 @@ def test_eevee_bad_input(tmp_path, tmp_path_factory, blender_user_dirs):
     assert 0.1 < d.mean() < 0.9 and (d < 0.05).mean() > 0.05 and (d > 0.5).mean() > 0.05
 
 
-NO_CAMERA = (
-    EEVEE_PRELUDE
-    + r"""
-tam_path = sys.argv[1]
-setup_eevee(res=64)
-tam = load_tam(tam_path)
-bpy.ops.mesh.primitive_cube_add(size=0.5)
-ob = bpy.context.object
-ob.tam_hatching.tam = tam
-white_material(ob)
-hatch([ob])
-group = group_nodes(ob.data.materials[0])[0].node_tree
-res = {}
-for frame in (1, 2, 3):
-    scene.frame_set(frame)
-res["no_camera"] = group.nodes["Footprint"].outputs[0].default_value
-# A camera added later is followed by the same drivers.
-cam = add_camera(location=(0, -5, 0), rotation=(math.pi / 2, 0, 0), lens=40.0)
-bpy.context.view_layer.update()
-scene.frame_set(4)
-res["camera"] = [group.nodes["Footprint"].outputs[0].default_value, eevee_group.footprint(scene)[0]]
-emit(res)
-"""
-)
+NO_CAMERA = EEVEE_PRELUDE + snippet("eevee/no_camera")
 
 
 @pytest.mark.slow
@@ -715,36 +302,7 @@ def test_eevee_drivers_without_a_camera(tmp_path_factory, blender_user_dirs):
     assert expected > 0 and value == pytest.approx(expected, rel=1e-5)
 
 
-SETTINGS = (
-    EEVEE_PRELUDE
-    + r"""
-tam_path, out = sys.argv[1], sys.argv[2]
-setup_eevee(res=128)
-tam = load_tam(tam_path)
-plane = add_plane(size=2.0, tam=tam, scale=2.0)
-plane.tam_hatching.tile_variation = False  # the same tiling as the engine's (no islands or patches there)
-white_material(plane, color=(1.0, 1.0, 1.0, 1.0))
-add_camera(location=(0, 0, 4), ortho=2.0)
-add_sun(energy=1.41)  # display 0.7 under Standard: darkness 0.3
-s = plane.tam_hatching
-SET = {"stroke_rotation": 1.1, "tone_gamma": 0.6, "tone_contrast": 1.4, "tone_offset": 0.1, "lod_bias": -1.0}
-for name, value in SET.items():
-    setattr(s, name, value)
-hatch([plane])
-node = group_nodes(plane.active_material)[0]
-res = {"inputs": {k: node.inputs[k].default_value for k in ("Rotation", "Tone Gamma", "Tone Contrast",
-                                                              "Tone Offset", "Level Bias")}}
-res["set"] = render_png(f"{out}/set.png")
-scene.render.engine = "TAM_HATCHING"
-res["engine"] = render_png(f"{out}/engine.png")
-scene.render.engine = eevee_group.EEVEE_ENGINE
-for name in SET:
-    s.property_unset(name)
-hatch([plane])  # brings the group node up to the object's settings again
-res["defaults"] = render_png(f"{out}/defaults.png")
-emit(res)
-"""
-)
+SETTINGS = EEVEE_PRELUDE + snippet("eevee/settings")
 
 
 @pytest.mark.slow
