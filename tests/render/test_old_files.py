@@ -46,6 +46,7 @@ import pytest
 
 from helpers.blender import run_bpy
 from helpers.render_scene import SCENE_PRELUDE, compare, read_png, tam_file
+from helpers.snippets import snippet
 
 pytestmark = pytest.mark.blender
 
@@ -53,90 +54,11 @@ RES = 160
 MAX_ERROR = 0.05  # per object
 MAX_ERROR_GLOSSY = 0.08  # the sphere whose mix has a Glossy BSDF (its highlight is not in the tone)
 
-TOP_VIEW = (
-    SCENE_PRELUDE
-    + r'''
-out = sys.argv[1]
-EEVEE = [e.identifier for e in bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items
-         if e.identifier.startswith("BLENDER_EEVEE")][0]
-setup_render(res=int(sys.argv[2]), res_y=int(sys.argv[2]) // 2, tone_from="SCENE")
-scene.render.film_transparent = True
-scene.eevee.taa_render_samples = 1
-add_camera(location=(0.0, 0.0, 6.0), ortho=5.4)
-add_sun(energy=3.0)
+TOP_VIEW = SCENE_PRELUDE + snippet("old_files/top_view")
 
+TWO_OUTPUTS = snippet("old_files/two_outputs")
 
-def low_poly_sphere(x, material):
-    """A smooth-shaded low-poly sphere, hatched finer than the comparison's blur."""
-    bpy.ops.mesh.primitive_uv_sphere_add(segments=12, ring_count=6, radius=1.2, location=(x, 0.0, 0.0))
-    bpy.ops.object.shade_smooth()
-    ob = bpy.context.object
-    ob.data.materials.append(material)
-    ob.tam_hatching.stroke_scale = 8.0
-    ob.tam_hatching.lod_bias = -2.0
-    return ob
-
-
-def white_material():
-    white = bpy.data.materials.new("white")
-    compat.use_node_tree(white)
-    white.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
-    white.diffuse_color = (1.0, 1.0, 1.0, 1.0)
-    return white
-
-
-def render_both(name):
-    scene.render.engine = EEVEE
-    ee = render_png(f"{out}/{name}_eevee.png")
-    scene.render.engine = "TAM_HATCHING"
-    return ee, render_png(f"{out}/{name}_tam.png")
-'''
-)
-
-TWO_OUTPUTS = r'''
-
-
-def two_outputs(name, cycles_target):
-    """A dark Diffuse BSDF on the Cycles output (made active), a white Principled BSDF on EEVEE's."""
-    m = bpy.data.materials.new(name)
-    compat.use_node_tree(m)
-    nt = m.node_tree
-    nt.nodes.clear()
-    cycles = nt.nodes.new("ShaderNodeOutputMaterial")
-    cycles.target = cycles_target
-    dark = nt.nodes.new("ShaderNodeBsdfDiffuse")
-    dark.inputs["Color"].default_value = (0.03, 0.03, 0.03, 1.0)
-    nt.links.new(dark.outputs[0], cycles.inputs["Surface"])
-    eevee = nt.nodes.new("ShaderNodeOutputMaterial")
-    eevee.target = "EEVEE"
-    white = nt.nodes.new("ShaderNodeBsdfPrincipled")
-    white.inputs["Base Color"].default_value = (1.0, 1.0, 1.0, 1.0)
-    nt.links.new(white.outputs[0], eevee.inputs["Surface"])
-    nt.nodes.active = cycles
-    m.diffuse_color = (0.03, 0.03, 0.03, 1.0)
-    return m, eevee
-'''
-
-OLD_OUTPUTS = (
-    TOP_VIEW
-    + TWO_OUTPUTS
-    + r"""
-eevee_outputs = []
-for x, target in ((-1.35, "ALL"), (1.35, "CYCLES")):
-    m, eevee = two_outputs(f"old_{target}", target)
-    low_poly_sphere(x, m)
-    eevee_outputs.append((m, eevee))
-actives = [[n.target for n in m.node_tree.nodes if getattr(n, "is_active_output", False)]
-           for m, _ in eevee_outputs]
-ee, tam = render_both("old_outputs")
-# The control: the left sphere as its Cycles output draws it (EEVEE without the EEVEE output).
-m, eevee = eevee_outputs[0]
-m.node_tree.nodes.remove(eevee)
-scene.render.engine = EEVEE
-cycles_look = render_png(f"{out}/old_outputs_cycles_look.png")
-emit([ee, tam, cycles_look, actives])
-"""
-)
+OLD_OUTPUTS = TOP_VIEW + TWO_OUTPUTS + snippet("old_files/old_outputs")
 
 
 def _per_half(b_ee: np.ndarray, b_tam: np.ndarray, mask: np.ndarray) -> list[float]:
@@ -189,39 +111,7 @@ def test_eevee_output_of_two_gives_the_tone(tmp_path, blender_user_dirs):
     assert control > 4 * MAX_ERROR
 
 
-MIX_SHADERS = (
-    TOP_VIEW
-    + r'''
-def mixed(name, second):
-    """White Diffuse BSDF mixed half and half with `second` (a shader type, or None: nothing)."""
-    m = bpy.data.materials.new(name)
-    compat.use_node_tree(m)
-    nt = m.node_tree
-    nt.nodes.clear()
-    out_node = nt.nodes.new("ShaderNodeOutputMaterial")
-    diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
-    diffuse.inputs["Color"].default_value = (1.0, 1.0, 1.0, 1.0)
-    mix = nt.nodes.new("ShaderNodeMixShader")
-    mix.inputs["Fac"].default_value = 0.5
-    nt.links.new(diffuse.outputs[0], mix.inputs[1])
-    if second is not None:
-        nt.links.new(nt.nodes.new(second).outputs[0], mix.inputs[2])
-    nt.links.new(mix.outputs[0], out_node.inputs["Surface"])
-    m.diffuse_color = (1.0, 1.0, 1.0, 1.0)  # the viewport colour, which stood in for the mix
-    return m, nt, diffuse, out_node
-
-
-materials = [mixed("glossy_mix", "ShaderNodeBsdfGlossy"), mixed("half_empty", None)]
-for x, (m, *_) in zip((-1.35, 1.35), materials):
-    low_poly_sphere(x, m)
-ee, tam = render_both("mix")
-# The control: the spheres as the viewport colour (white) draws them, what the tone read before.
-for m, nt, diffuse, out_node in materials:
-    nt.links.new(diffuse.outputs[0], out_node.inputs["Surface"])
-scene.render.engine = EEVEE
-emit([ee, tam, render_png(f"{out}/mix_white_eevee.png")])
-'''
-)
+MIX_SHADERS = TOP_VIEW + snippet("old_files/mix_shaders")
 
 
 def test_mix_with_glossy_takes_the_diffuse_share(tmp_path, blender_user_dirs):
@@ -237,30 +127,7 @@ def test_mix_with_glossy_takes_the_diffuse_share(tmp_path, blender_user_dirs):
     assert min(control) > 2 * MAX_ERROR_GLOSSY
 
 
-HATCH_TWO_OUTPUTS = (
-    TOP_VIEW
-    + TWO_OUTPUTS
-    + r"""
-from tam_hatching import jobs
-
-tam = load_tam(sys.argv[3])
-m, eevee = two_outputs("old_ALL", "ALL")
-ob = low_poly_sphere(0.0, m)
-ob.tam_hatching.tam = tam
-cycles = next(n for n in m.node_tree.nodes if n.type == "OUTPUT_MATERIAL" and n.target == "ALL")
-cycles_source = cycles.inputs["Surface"].links[0].from_node.name
-ob.select_set(True)
-bpy.context.view_layer.objects.active = ob
-result = sorted(bpy.ops.tam.hatch_materials())
-group = [n for n in m.node_tree.nodes if n.bl_idname == "ShaderNodeGroup"]
-emit({
-    "result": result,
-    "reports": list(jobs.REPORTS),
-    "hatched": [lk.to_node.target for n in group for lk in n.outputs["Shader"].links],
-    "cycles_source": cycles.inputs["Surface"].links[0].from_node.name == cycles_source,
-})
-"""
-)
+HATCH_TWO_OUTPUTS = TOP_VIEW + TWO_OUTPUTS + snippet("old_files/hatch_two_outputs")
 
 
 def test_hatch_materials_hatches_the_eevee_output(tmp_path, tmp_path_factory, blender_user_dirs):
@@ -277,31 +144,7 @@ def test_hatch_materials_hatches_the_eevee_output(tmp_path, tmp_path_factory, bl
     assert r["cycles_source"]  # the Cycles output keeps its shader
 
 
-MATERIAL_OVERRIDE = (
-    TOP_VIEW
-    + r"""
-white = white_material()
-low_poly_sphere(-1.35, white)
-bare = low_poly_sphere(1.35, white)
-bare.data.materials.clear()  # no slot at all: the override still draws it
-clay = bpy.data.materials.new("clay")
-compat.use_node_tree(clay)
-nt = clay.node_tree
-nt.nodes.clear()
-out_node = nt.nodes.new("ShaderNodeOutputMaterial")
-diffuse = nt.nodes.new("ShaderNodeBsdfDiffuse")
-diffuse.inputs["Color"].default_value = (0.12, 0.12, 0.12, 1.0)
-nt.links.new(diffuse.outputs[0], out_node.inputs["Surface"])
-clay.diffuse_color = (0.12, 0.12, 0.12, 1.0)
-bpy.context.view_layer.material_override = clay
-ee, tam = render_both("override")
-# The control: the spheres as their own materials draw them (white, and the default grey), what the tone
-# read before.
-bpy.context.view_layer.material_override = None
-scene.render.engine = EEVEE
-emit([ee, tam, render_png(f"{out}/override_own_eevee.png")])
-"""
-)
+MATERIAL_OVERRIDE = TOP_VIEW + snippet("old_files/material_override")
 
 
 def test_view_layer_material_override_gives_the_tone(tmp_path, blender_user_dirs):
@@ -317,22 +160,7 @@ def test_view_layer_material_override_gives_the_tone(tmp_path, blender_user_dirs
     _control_fails(own, tam, b_tam, mask, "of the spheres' own materials")
 
 
-DIFFUSE_HIDDEN = (
-    TOP_VIEW
-    + r"""
-white = white_material()
-for x in (-1.35, 1.35):
-    low_poly_sphere(x, white)
-top = next(o for o in scene.objects if o.type == "LIGHT")  # the sun straight above
-top.visible_diffuse = False
-add_sun(theta=math.radians(55.0), phi=math.radians(90.0), energy=2.0)  # from the side, seen
-ee, tam = render_both("diffuse_hidden")
-# The control: the sun above giving diffuse light, what the tone took before.
-top.visible_diffuse = True
-scene.render.engine = EEVEE
-emit([ee, tam, render_png(f"{out}/diffuse_shown_eevee.png")])
-"""
-)
+DIFFUSE_HIDDEN = TOP_VIEW + snippet("old_files/diffuse_hidden")
 
 
 def test_light_hidden_from_diffuse_rays_gives_no_tone(tmp_path, blender_user_dirs):
@@ -348,32 +176,7 @@ def test_light_hidden_from_diffuse_rays_gives_no_tone(tmp_path, blender_user_dir
     _control_fails(shown, tam, b_tam, mask, "with the sun above seen")
 
 
-WORLD_OVERRIDE = (
-    TOP_VIEW
-    + r"""
-def plain_world(name, grey):
-    w = bpy.data.worlds.new(name)
-    w.color = (grey, grey, grey)
-    compat.use_node_tree(w)
-    w.node_tree.nodes["Background"].inputs[0].default_value = (grey, grey, grey, 1.0)
-    return w
-
-
-white = white_material()
-for x in (-1.35, 1.35):
-    low_poly_sphere(x, white)
-sun = next(o for o in scene.objects if o.type == "LIGHT")
-sun.rotation_euler = (math.radians(70.0), 0.0, 0.0)  # low: much of each sphere has the world alone
-sun.data.energy = 1.5
-scene.world = plain_world("dark", 0.0)
-bpy.context.view_layer.world_override = plain_world("grey", 0.35)
-ee, tam = render_both("world_override")
-# The control: the scene's own (black) world, what the tone read before.
-bpy.context.view_layer.world_override = None
-scene.render.engine = EEVEE
-emit([ee, tam, render_png(f"{out}/world_own_eevee.png")])
-"""
-)
+WORLD_OVERRIDE = TOP_VIEW + snippet("old_files/world_override")
 
 
 def test_view_layer_world_override_lights_the_tone(tmp_path, blender_user_dirs):
@@ -387,21 +190,7 @@ def test_view_layer_world_override_lights_the_tone(tmp_path, blender_user_dirs):
     _control_fails(own, tam, b_tam, mask, "lit by the scene's world")
 
 
-EDIT_MODE = (
-    TOP_VIEW
-    + r"""
-white = white_material()
-low_poly_sphere(-1.35, white)
-edited = low_poly_sphere(1.35, white)
-bpy.ops.object.select_all(action="DESELECT")
-edited.select_set(True)
-bpy.context.view_layer.objects.active = edited
-bpy.ops.object.mode_set(mode="EDIT")  # as a file saved in Edit Mode opens
-mode = edited.mode
-ee, tam = render_both("edit_mode")
-emit([ee, tam, mode])
-"""
-)
+EDIT_MODE = TOP_VIEW + snippet("old_files/edit_mode")
 
 
 def test_mesh_in_edit_mode_is_drawn(tmp_path, blender_user_dirs):
@@ -421,37 +210,7 @@ def test_mesh_in_edit_mode_is_drawn(tmp_path, blender_user_dirs):
     assert covered > 0.95
 
 
-COLLAPSED_UVS = (
-    TOP_VIEW
-    + r"""
-import bmesh
-
-white = white_material()
-sun = next(o for o in scene.objects if o.type == "LIGHT")
-sun.rotation_euler = (math.radians(40.0), 0.0, 0.0)  # mid tones, where a TAM is mostly paper
-mapped = low_poly_sphere(-1.35, white)
-collapsed = low_poly_sphere(1.35, white)
-# A map a script or importer added and never filled: every corner at (0, 0).
-for layer in list(collapsed.data.uv_layers):
-    collapsed.data.uv_layers.remove(layer)
-bm = bmesh.new()
-bm.from_mesh(collapsed.data)
-bm.loops.layers.uv.new("UVMap")
-bm.to_mesh(collapsed.data)
-bm.free()
-uv = np.zeros(len(collapsed.data.loops) * 2, np.float32)
-collapsed.data.uv_layers.active.data.foreach_get("uv", uv)
-ee, tam = render_both("collapsed_uvs")
-# The control: the collapsed map hatched as it is (the fallback off; the corners moved, so that the mesh's
-# arrays are read again rather than kept from the frame before).
-from tam_hatching.render import mesh_batches
-
-mesh_batches.MAX_COLLAPSED_UV_SHARE = 2.0
-collapsed.data.uv_layers.active.data.foreach_set("uv", np.full(len(uv), 0.5, np.float32))
-as_mapped = render_png(f"{out}/collapsed_as_mapped_tam.png")
-emit([ee, tam, float(np.abs(uv).max()), as_mapped])
-"""
-)
+COLLAPSED_UVS = TOP_VIEW + snippet("old_files/collapsed_uvs")
 
 
 def test_collapsed_uv_map_keeps_the_tone(tmp_path, blender_user_dirs):
