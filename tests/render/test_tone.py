@@ -15,41 +15,14 @@ import pytest
 
 from helpers.blender import run_bpy
 from helpers.render_scene import SCENE_PRELUDE, darkness, enlarged, stroke_spacing, stroke_width, tam_file
+from helpers.snippets import snippet
 
 pytestmark = pytest.mark.blender
 
 # Visible width of a 50 mm lens on a 36 mm sensor at distance 1: 36 / 50.
 WIDTH_PER_DISTANCE = 36.0 / 50.0
 
-FIDELITY = (
-    SCENE_PRELUDE
-    + r"""
-tam_path, scheme, out = sys.argv[1], sys.argv[2], sys.argv[3]
-scheme, _, layout = scheme.partition(":")
-setup_render(res=128)
-tam = load_tam(tam_path)
-plane_size = 20.0
-# One TAM tile across the view at distance 1, two at 2, four at 4: 1, 2, 4 texels of the 128-texel finest
-# level per pixel, so levels 0, 1 and 2 are used, each on whole tiles.
-plane = add_plane(size=plane_size, tam=tam, scheme=scheme, scale=plane_size / (1.0 * 36.0 / 50.0))
-plane.tam_hatching.volume_layout = layout or "full"
-# Whole tiles, so the mean is the column's tone exactly: patches (tile_variation) show parts of tiles, whose
-# tone is the column's only up to the TAM's local unevenness; test_repetition checks their mean tone.
-plane.tam_hatching.tile_variation = False
-cam = add_camera()
-sun = add_sun()
-rows = []
-for dist in (1.0, 2.0, 4.0):
-    cam.location = (0.0, 0.0, dist)
-    # Column tones (k / 16 = 4k / 64) and targets midway between two columns (k / 16 + 1 / 128): fine tone
-    # must come from blending neighbouring columns, not from snapping to one.
-    for d in sorted([k / 16 for k in range(17)] + [k / 16 + 1 / 128 for k in range(16)]):
-        sun.rotation_euler = (math.acos(1.0 - d), 0.0, 0.0)
-        png = render_png(f"{out}/{scheme}_{dist}_{d:.4f}.png")
-        rows.append([dist, d, float(darkness_of(png).mean())])
-emit(rows)
-"""
-)
+FIDELITY = SCENE_PRELUDE + snippet("tone/fidelity")
 
 
 @pytest.mark.slow
@@ -86,31 +59,7 @@ def test_tone_fidelity(scheme, tmp_path, tmp_path_factory, blender_user_dirs):
     assert np.all(rows[rows[:, 1] == 0.0, 2] == 0.0)
 
 
-COHERENCE = (
-    SCENE_PRELUDE
-    + r"""
-tam_path, scheme, out = sys.argv[1], sys.argv[2], sys.argv[3]
-setup_render(res=160)
-tam = load_tam(tam_path)
-bpy.ops.mesh.primitive_uv_sphere_add(segments=32, ring_count=16, radius=1.0)
-bpy.ops.object.shade_smooth()
-ob = bpy.context.object
-ob.tam_hatching.tam = tam
-ob.tam_hatching.scheme = scheme
-ob.tam_hatching.stroke_scale = 3.0
-add_camera(location=(0, -4.2, 0), rotation=(math.pi / 2, 0, 0))
-# Light from the camera's side, above and to the left.
-aim_sun(add_sun(), (0.6, 1.0, -0.7))
-pairs = []
-for i, base in enumerate((0.0, 0.15, 0.3, 0.45, 0.6)):
-    names = []
-    for j, off in enumerate((base, base + 1.0 / 64.0)):
-        ob.tam_hatching.tone_offset = off
-        names.append(render_png(f"{out}/{scheme}_{i}_{j}.png"))
-    pairs.append(names)
-emit(pairs)
-"""
-)
+COHERENCE = SCENE_PRELUDE + snippet("tone/coherence")
 
 
 @pytest.mark.parametrize("scheme", ["VOLUME", "THRESHOLD"])
@@ -126,28 +75,7 @@ def test_tone_coherence(scheme, tmp_path, tmp_path_factory, blender_user_dirs):
     assert worst <= 1.0 / 255.0 + 1e-9
 
 
-FIGURE4 = (
-    SCENE_PRELUDE
-    + r"""
-tam_path, out, bias = sys.argv[1], sys.argv[2], float(sys.argv[3])
-setup_render(res=200)
-tam = load_tam(tam_path)
-bpy.ops.mesh.primitive_uv_sphere_add(segments=24, ring_count=12, radius=1.0)
-bpy.ops.object.shade_smooth()
-ob = bpy.context.object
-ob.tam_hatching.tam = tam
-ob.tam_hatching.stroke_scale = 3.0
-ob.tam_hatching.lod_bias = bias
-add_camera(location=(0, -4.0, 0), rotation=(math.pi / 2, 0, 0))
-# Light 60 degrees off the view: the sphere's darkness spans 0..1 around a mean near 0.5.
-aim_sun(add_sun(), (math.sin(math.radians(60)), math.cos(math.radians(60)), 0.0))
-res = {}
-for scheme in ("BLEND6", "VOLUME", "THRESHOLD"):
-    ob.tam_hatching.scheme = scheme
-    res[scheme] = render_png(f"{out}/{scheme}.png")
-emit(res)
-"""
-)
+FIGURE4 = SCENE_PRELUDE + snippet("tone/figure4")
 
 
 FIG4_BIAS = 0.0
@@ -176,23 +104,7 @@ def test_figure4_grey_strokes(tmp_path, tmp_path_factory, blender_user_dirs):
     assert fractions["BLEND6"] > fractions["VOLUME"] > fractions["THRESHOLD"]
 
 
-STROKE_SIZE = (
-    SCENE_PRELUDE
-    + r"""
-tam_path, out = sys.argv[1], sys.argv[2]
-setup_render(res=256)
-tam = load_tam(tam_path)
-# Two tiles of the 128-texel finest level across the view at distance 1: one texel per pixel.
-add_plane(size=40.0, tam=tam, scale=40.0 / (0.5 * 36.0 / 50.0))
-cam = add_camera()
-add_sun(theta=math.acos(1.0 - 0.3))
-res = []
-for dist in (0.25, 1.0, 4.0):
-    cam.location = (0.0, 0.0, dist)
-    res.append(render_png(f"{out}/distance_{dist}.png"))
-emit(res)
-"""
-)
+STROKE_SIZE = SCENE_PRELUDE + snippet("tone/stroke_size")
 
 
 def test_constant_stroke_size(tmp_path, tmp_path_factory, blender_user_dirs):
