@@ -20,70 +20,12 @@ from PIL import Image
 
 from helpers.render_scene import SCENE_PRELUDE, darkness, tam_file
 from helpers.samples import COLOR_PALETTE
+from helpers.snippets import snippet
 from tam_hatching.core import measure
 
 pytestmark = pytest.mark.blender
 
-SCRIPT = r"""
-import sys
-
-import numpy as np
-import tam_hatching
-from PIL import Image
-from tam_hatching import demo_scene
-from tam_hatching.core import measure, pack
-from tam_hatching.core.generate import generate
-from tam_hatching.assets import datablocks as assets
-from tam_hatching.render import mesh_batches, pipeline
-
-out = sys.argv[1]
-tam_hatching.register()
-scene = demo_scene.build(frames=48, resolution=(320, 240), ground=False)  # the models on white paper
-scene.render.image_settings.file_format = "PNG"
-scene.frame_set(scene.frame_start + 23)  # the demo's schemes still
-# The demo's geometry under the lighting these figures were first measured with (Simple N.L, sun 1, fill
-# 0.3): the share depends on the tones shown (strokes in mid tones have more edge than solid dark areas),
-# so it is measured on fixed tones.
-scene.tam_hatching.tone_from = "SIMPLE"
-bpy.data.objects["Key"].data.energy = 1.0
-bpy.data.objects["Fill"].data.energy = 0.3
-# And Suzanne through the box projection they were measured with, not the demo's lapped patches: where two
-# patches overlap their patterns multiply, so both patterns' anti-aliased edges show (the wide strokes'
-# threshold share 0.377 to 0.396 over the patch layouts tried, against 0.378 with the box projection).
-suzanne = bpy.data.objects["Suzanne"].data
-for name in mesh_batches.LAPPED_ATTRIBUTES:
-    suzanne.attributes.remove(suzanne.attributes[name])
-meshes = [obj for obj in scene.objects if obj.type == "MESH"]
-
-
-def own_share(tam):
-    # The TAM's own share: its finest level, one texel per pixel, over the tones the still shows.
-    grey = pack.grey_stack(tam, 0)
-    shown = [j for j, t in enumerate(tam.tones) if 0.1 <= t <= 0.9]
-    return float(np.median([measure.mid_grey_share(grey[j]) for j in shown]))
-
-
-res = {"tam": own_share(pipeline.resolve_tam(meshes[0], scene))}
-wide = generate("hatch", tones=64, seed=1, width=2.4, sizes=(256, 128, 64, 32))  # as first measured
-for strokes in ("default", "wide"):
-    if strokes == "wide":
-        block = assets.store_tam(wide, "Wide")
-        for obj in meshes:
-            obj.tam_hatching.tam = block
-            obj.tam_hatching.stroke_scale *= 2  # half the default's size: the same texels per unit
-        res["wide tam"] = own_share(wide)
-    for scheme in ("VOLUME", "THRESHOLD", "BLEND6"):
-        for obj in meshes:
-            obj.tam_hatching.scheme = scheme
-        scene.render.filepath = f"{out}/{strokes}_{scheme}.png"
-        bpy.ops.render.render(write_still=True)
-        light = np.asarray(Image.open(scene.render.filepath).convert("L"))
-        res[f"{strokes} {scheme}"] = {
-            "mid_grey": measure.mid_grey_share(light),
-            "ink": float((light < 128).mean()),
-        }
-emit(res)
-"""
+SCRIPT = snippet("crispness/script")
 
 
 @pytest.mark.slow
@@ -108,28 +50,7 @@ def test_threshold_strokes_are_crisp_and_the_six_tone_blend_greys_them(bpy_run, 
     assert share["wide BLEND6"] >= 1.15 * share["wide THRESHOLD"]
 
 
-CLOSE_UP = (
-    SCENE_PRELUDE
-    + r"""
-out, tam, schemes = sys.argv[1], load_tam(sys.argv[2]), sys.argv[3].split(",")
-setup_render(res=256)
-# The levels alone: otherwise the finest level is not drawn magnified but at a finer octave of the TAM
-# (tests/render/test_octaves.py), and nothing is cut; the cut still applies wherever a level is magnified
-# (World stroke size, a level bias, Relative stroke size on a large render).
-scene.tam_hatching.stroke_size = "WORLD"
-add_camera(ortho=2.0)
-add_sun(theta=math.acos(0.5))  # darkness 0.5
-plane = add_plane(size=2.0, tam=tam)
-res = {}
-# The plane's UVs span 1 / stroke_scale tiles of 128 texels over 256 pixels: 1, 2 and 4 pixels per texel.
-for scale, mag in ((2.0, 1), (1.0, 2), (0.5, 4)):
-    plane.tam_hatching.stroke_scale = scale
-    for scheme in schemes:
-        plane.tam_hatching.scheme = scheme
-        res[f"{scheme} {mag}"] = render_png(f"{out}/{scheme}_{mag}.png")
-emit(res)
-"""
-)
+CLOSE_UP = SCENE_PRELUDE + snippet("crispness/close_up")
 
 
 def test_magnified_strokes_are_solid_ink_with_pixel_wide_edges(bpy_run, tmp_path, tmp_path_factory):
@@ -175,38 +96,7 @@ def test_colour_tams_keep_their_colours_close_up(bpy_run, tmp_path, tmp_path_fac
     assert np.abs(mean["VOLUME 4"] - mean["VOLUME 1"]).max() < 8
 
 
-STILL = r"""
-import sys
-
-import tam_hatching
-from tam_hatching import demo_scene
-
-out = sys.argv[1]
-tam_hatching.register()
-scene = demo_scene.build(frames=48, resolution=(640, 480), ground=False)
-scene.render.image_settings.file_format = "PNG"
-scene.frame_set(scene.frame_start + 23)  # the demo's schemes still, under the fixed lighting above
-scene.tam_hatching.tone_from = "SIMPLE"
-bpy.data.objects["Key"].data.energy = 1.0
-bpy.data.objects["Fill"].data.energy = 0.3
-meshes = [obj for obj in scene.objects if obj.type == "MESH"]
-res = {}
-for mode, pct, scheme in (
-    ("RELATIVE", 100, "THRESHOLD"),
-    ("RELATIVE", 200, "THRESHOLD"),
-    ("RELATIVE", 200, "VOLUME"),
-    ("RELATIVE", 200, "BLEND6"),
-    ("ABSOLUTE", 200, "THRESHOLD"),
-):
-    scene.tam_hatching.stroke_size = mode
-    scene.render.resolution_percentage = pct
-    for obj in meshes:
-        obj.tam_hatching.scheme = scheme
-    scene.render.filepath = f"{out}/{mode}_{pct}_{scheme}.png"
-    bpy.ops.render.render(write_still=True)
-    res[f"{mode} {pct} {scheme}"] = scene.render.filepath
-emit(res)
-"""
+STILL = snippet("crispness/still")
 
 
 @pytest.mark.slow
