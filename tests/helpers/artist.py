@@ -1,6 +1,6 @@
 """Shared helpers of the artist tests (tests/authoring, tests/nodes).
 
-ARTIST_PRELUDE is prepended to snippets that run in a child Blender (helpers/blender.py run_bpy): it enables
+ARTIST_PRELUDE is prepended to snippets (helpers/snippets/) that run in a child Blender (run_bpy): it enables
 the add-on from the checkout the way a developer does (``addon_utils.enable``) and defines helpers that play
 an artist on a Grease Pencil canvas, writing strokes through the drawing's attributes as a brush would.
 """

@@ -2,7 +2,8 @@
 
 Render tests run real headless renders of the TAM_HATCHING engine in a child Blender process
 (helpers/blender.py run_bpy) and read back the PNGs Blender saved.  SCENE_PRELUDE is prepended to their
-snippets: it enables the add-on from the checkout and defines helpers to build small scenes.
+snippets (files under helpers/snippets/, read by snippet(name)): it enables the add-on from the checkout and
+defines helpers to build small scenes.
 Test TAMs are generated once per pytest process (plain numpy) and handed to children as .tam files.
 """
 
