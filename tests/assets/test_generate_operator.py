@@ -7,36 +7,11 @@ import pytest
 from PIL import Image
 
 from helpers.artist import ARTIST_PRELUDE
+from helpers.snippets import snippet
 
 pytestmark = pytest.mark.blender
 
-SCRIPT = (
-    ARTIST_PRELUDE
-    + r"""
-mark = sys.argv[1]
-bpy.ops.wm.read_homefile(use_empty=True)
-res = {}
-common = dict(style="hatch", tones=4, resolution=32, levels=1, seed=2, custom_strokes=True)
-bpy.ops.tam.generate(**common, taper=0.1, taper_length=0.3, pressure="0.8, 1, 0.6", curvature=0.04,
-                     wobble=0.01, shadow_width=1.5, stroke_image=mark, tam_name="Shaped")
-tam = tam_assets.tam_from_block(tam_assets.find_tam("Shaped"))
-keys = ("taper", "taper_length", "pressure", "curvature", "wobble", "shadow_width", "image")
-res["params"] = {k: tam.params[k] for k in keys}
-res["achieved"] = tam.achieved.tolist()
-for case, kw in {
-    "pressure": dict(pressure="1, x"),
-    "image": dict(stroke_image="/nonexistent/mark.png"),
-}.items():
-    n = len(bpy.data.node_groups)
-    try:
-        bpy.ops.tam.generate(**common, **kw, tam_name="Bad")
-        res[case] = "generated"
-    except RuntimeError as exc:
-        res[case] = str(exc)
-    res[case + "_new"] = len(bpy.data.node_groups) - n
-emit(res)
-"""
-)
+SCRIPT = ARTIST_PRELUDE + snippet("generate_operator/script")
 
 
 def test_generate_operator_takes_stroke_shapes(bpy_run, tmp_path):
@@ -60,38 +35,7 @@ def test_generate_operator_takes_stroke_shapes(bpy_run, tmp_path):
     assert "does not exist" in res["image"] and res["image_new"] == 0
 
 
-LEVELS_CAP = (
-    ARTIST_PRELUDE
-    + r"""
-from tam_hatching.core import tamfile
-from tam_hatching.render.shaders import MAX_LEVELS
-bpy.ops.wm.read_homefile(use_empty=True)
-scene = bpy.context.scene
-res = {"max": MAX_LEVELS, "hard_max": {}}
-for op in (bpy.ops.tam.generate, bpy.ops.tam.add_builtin, bpy.ops.tam.bake_grease_pencil):
-    res["hard_max"][op.idname()] = op.get_rna_type().properties["levels"].hard_max
-wm = bpy.context.window_manager.tam_hatching
-for owner, name in ((wm, "gen_levels"), (wm, "bake_levels"), (scene.tam_hatching, "default_levels")):
-    res["hard_max"][name] = owner.bl_rna.properties[name].hard_max
-    setattr(owner, name, 8)  # more than the shaders take: capped
-    res[name] = getattr(owner, name)
-# Asked for 8 levels, the operator makes what the shaders take, and it renders.
-bpy.ops.tam.generate(style="hatch", tones=2, resolution=256, levels=8, seed=1, tam_name="Capped")
-tam = tam_assets.tam_from_block(tam_assets.find_tam("Capped"))
-res["sizes"] = list(tam.sizes)
-scene.render.engine = "TAM_HATCHING"
-scene.render.resolution_x = scene.render.resolution_y = 32
-bpy.ops.mesh.primitive_plane_add()
-bpy.context.object.tam_hatching.tam = tam_assets.find_tam("Capped")
-cam = bpy.data.objects.new("cam", bpy.data.cameras.new("cam"))
-cam.location = (0.0, 0.0, 3.0)
-scene.collection.objects.link(cam)
-scene.camera = cam
-scene.render.filepath = sys.argv[1] + "/capped.png"
-bpy.ops.render.render(write_still=True)
-emit(res)
-"""
-)
+LEVELS_CAP = ARTIST_PRELUDE + snippet("generate_operator/levels_cap")
 
 
 @pytest.mark.slow
