@@ -14,6 +14,7 @@ import pytest
 from helpers.artist import ARTIST_PRELUDE, read_png
 from helpers.blender import UserDirs, run_bpy
 from helpers.samples import assert_misses_only_at_the_dark_end
+from helpers.snippets import snippet
 
 pytestmark = pytest.mark.blender
 
@@ -23,104 +24,9 @@ LEVELS = 3
 NAVY = (0.004, 0.008, 0.045, 1.0)  # scene-linear material colours
 BROWN = (0.045, 0.01, 0.002, 1.0)
 
-SESSION = (
-    ARTIST_PRELUDE
-    + r"""
-blend, out = sys.argv[1], sys.argv[2]
-P = json.loads(sys.argv[3])
-NAVY, BROWN = tuple(P["navy"]), tuple(P["brown"])
-bpy.ops.wm.read_homefile(use_empty=False)  # the start-up scene: cube, camera, light
-scene = bpy.context.scene
-cube = bpy.data.objects["Cube"]
-res = {}
+SESSION = ARTIST_PRELUDE + snippet("workflow/session")
 
-# Nothing to bake yet: the operator is not even available.
-select_only(cube)
-res["poll_without_canvas"] = bpy.ops.tam.bake_grease_pencil.poll()
-
-canvas = new_canvas()
-res["canvas"] = {"type": canvas.type, "active": bpy.context.view_layer.objects.active == canvas,
-                 "layers": [layer.name for layer in canvas.data.layers],
-                 "guide_locked": canvas.data.layers[gpen.GUIDE_LAYER].lock}
-canvas.data.materials.append(gp_material("Navy", NAVY))
-canvas.data.materials.append(gp_material("Brown", BROWN))
-navy_slot, brown_slot = len(canvas.data.materials) - 2, len(canvas.data.materials) - 1
-# Light hatching in navy first, then brown cross-hatching over it: 1,500 strokes in drawing order.
-strokes = (hatching(900, seed=1, angle=40, radius=0.009, material=navy_slot)
-           + hatching(600, seed=2, angle=-50, radius=0.009, material=brown_slot))
-draw(canvas, strokes)
-before = gpen.stroke_snapshot(canvas)
-res["drawn"] = len(canvas.data.layers["Strokes"].frames[0].drawing.strokes)
-
-# The live readout measures what a bake would reach at the finest level.
-state = gpen.update_readout(canvas, P["resolution"])
-res["readout"] = state.darkness
-
-select_only(cube, canvas, active=canvas)
-# Background Blender pushes no undo steps for operators by itself: push them as the interface would.
-bpy.ops.ed.undo_push(message="before bake")
-t0 = time.perf_counter()
-result = bpy.ops.tam.bake_grease_pencil(tones=P["tones"], resolution=P["resolution"], levels=P["levels"])
-res["bake_seconds"] = time.perf_counter() - t0
-res["bake_result"] = sorted(result)
-res["reports"] = jobs.REPORTS[-3:]
-after = gpen.stroke_snapshot(canvas)
-res["strokes_unchanged"] = before == after
-res["snapshot_keys"] = sorted(before)
-
-ng = canvas.tam_hatching.tam
-tam = tam_assets.tam_from_block(ng)
-res["tam_name"] = ng.name
-res["cube_has_it"] = cube.tam_hatching.tam == ng
-res["is_color"] = tam.is_color
-res["sizes"] = list(tam.sizes)
-res["tones"] = tam.tones.tolist()
-res["achieved"] = tam.achieved.tolist()
-res["reached"] = tam.reached.tolist()
-res["tone_nesting"] = measure.tone_nesting_violations(tam)
-res["scale_nesting"] = measure.scale_nesting_violations(tam)
-res["stroke_count"] = int(len(tam.stroke_columns))
-res["stroke_colors"] = np.unique(np.round(tam.strokes.colors, 6), axis=0).tolist()
-res["expected_colors"] = sorted([srgb(NAVY[:3]).round(6).tolist(), srgb(BROWN[:3]).round(6).tolist()])
-# Mean colour of each image, per level: the colour path through the tones.
-res["mean_rgb"] = [[img[t].reshape(-1, 3).mean(axis=0).tolist() for t in range(len(tam.tones))]
-                   for img in tam.images]
-res["first_brown"] = int(tam.stroke_columns[900:, 0].min())
-res["bytes"] = digest(tam_assets.tam_bytes(ng))
-
-# Undo takes the bake back, redo restores it bit for bit.
-bpy.ops.ed.undo_push(message="Bake TAM")
-bpy.ops.ed.undo()
-res["after_undo"] = [g.name for g in tam_assets.all_tams()]
-bpy.ops.ed.redo()
-ng = tam_assets.find_tam(res["tam_name"])
-res["after_redo"] = digest(tam_assets.tam_bytes(ng)) if ng else None
-
-res["engine"] = engine_available()
-setup_render(out + "/before.png", res=64)
-render(out + "/before.png")
-bpy.ops.wm.save_as_mainfile(filepath=blend)
-emit(res)
-"""
-)
-
-RELOAD = (
-    ARTIST_PRELUDE
-    + r"""
-blend, out, export = sys.argv[1], sys.argv[2], sys.argv[3]
-bpy.ops.wm.open_mainfile(filepath=blend)
-res = {}
-ng = bpy.data.objects["Cube"].tam_hatching.tam
-res["bytes"] = digest(tam_assets.tam_bytes(ng))
-res["canvas_tam"] = bpy.data.objects["TAM Canvas"].tam_hatching.tam == ng
-res["preview"] = list(ng.preview.image_size) if ng.preview else None
-select_only(bpy.data.objects["Cube"])
-bpy.ops.tam.export(filepath=export)
-res["exported"] = digest(open(export, "rb").read())
-render(out + "/after.png")
-emit(res)
-"""
-)
+RELOAD = ARTIST_PRELUDE + snippet("workflow/reload")
 
 
 def _session(tmp_path: Path, user_dirs: UserDirs) -> tuple[dict, Path, Path]:
@@ -200,45 +106,7 @@ def test_artist_draws_bakes_saves_and_reloads(tmp_path: Path, blender_user_dirs:
     assert before[..., :3].min() < 128  # something was hatched
 
 
-READOUT = (
-    ARTIST_PRELUDE
-    + r"""
-from tam_hatching.core.replay import darkest_reached
-
-bpy.ops.wm.read_homefile(use_empty=True)
-canvas = new_canvas()
-seen = []
-
-
-def probe(_scene, depsgraph):
-    seen.append([o.name for o in gpen.changed_canvases(depsgraph)])
-
-
-bpy.app.handlers.depsgraph_update_post.append(probe)
-first = hatching(120, seed=21, radius=0.02)
-draw(canvas, first)
-canvas.data.update_tag()
-bpy.context.view_layer.update()
-# Blender 4.5 as a module hangs at exit with a handler of this script still registered: remove it.
-bpy.app.handlers.depsgraph_update_post.remove(probe)
-res = {"handler_saw": seen[-1] if seen else None}
-a = gpen.update_readout(canvas, 64)
-res["first"] = [a.measured, a.darkness]
-res["first_core"] = darkest_reached(
-    bake.prepare_strokes(gpen.read_drawing(canvas), 64).strokes, 64)
-# More strokes at the end: only they are measured (the state carries on).
-draw(canvas, first + hatching(80, seed=22, radius=0.02))
-b = gpen.update_readout(canvas, 64, budget=0.0)  # one stroke a slice at most
-res["resumed_from"] = b.measured
-b = gpen.update_readout(canvas, 64)
-res["second"] = [b.measured, b.darkness]
-# An erased stroke (not at the end): measured again from the start.
-draw(canvas, first[1:])
-c = gpen.update_readout(canvas, 64, budget=0.0)
-res["restarted_at"] = c.measured
-emit(res)
-"""
-)
+READOUT = ARTIST_PRELUDE + snippet("workflow/readout")
 
 
 def test_live_tone_readout(blender_user_dirs: UserDirs) -> None:
