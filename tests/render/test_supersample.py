@@ -7,25 +7,11 @@ import pytest
 
 from helpers.blender import run_bpy
 from helpers.render_scene import SCENE_PRELUDE, darkness, tam_file
+from helpers.snippets import snippet
 
 pytestmark = pytest.mark.blender
 
-SCRIPT = (
-    SCENE_PRELUDE
-    + r"""
-tam_path, out = sys.argv[1], sys.argv[2]
-setup_render(res=128)
-tam = load_tam(tam_path)
-add_plane(size=2.0, tam=tam, scheme="THRESHOLD", scale=2.0)  # 2 tiles across 128 px: level 64, 1:1
-add_camera(location=(0, 0, 4), ortho=2.0)
-add_sun(theta=math.radians(60))  # darkness 1 - cos 60 = 0.5
-files = {}
-for ss in (1, 2, 4):
-    scene.tam_hatching.supersample = ss
-    files[ss] = render_png(f"{out}/ss{ss}.png")
-emit(files)
-"""
-)
+SCRIPT = SCENE_PRELUDE + snippet("supersample/script")
 
 
 def _spacing(d: np.ndarray) -> float:
