@@ -11,70 +11,12 @@ import pytest
 
 from helpers.blender import run_bpy
 from helpers.render_scene import SCENE_PRELUDE, darkness, tam_file
+from helpers.snippets import snippet
 from tam_hatching.render import uv_islands
 
 H = 160  # pixels per island side (a tile is 64 px)
 
-ISLANDS = (
-    SCENE_PRELUDE
-    + r"""
-tam_path, out, h = sys.argv[1], sys.argv[2], int(sys.argv[3])
-setup_render(res=2 * h, res_y=h)
-tam = load_tam(tam_path)
-
-
-def grid_island(x0, joined):
-    '''A 2 x 2 grid of quads over x0..x0+1, y -0.5..0.5, UVs 0..1 across it: one island when the quads
-    share their vertices, four (same UVs) when each has its own.'''
-    verts, faces, uvs = [], [], []
-    if joined:
-        verts = [(x0 + i / 2, j / 2 - 0.5, 0.0) for j in range(3) for i in range(3)]
-        for j in range(2):
-            for i in range(2):
-                faces.append([j * 3 + i, j * 3 + i + 1, (j + 1) * 3 + i + 1, (j + 1) * 3 + i])
-        uvs = [(v[0] - x0, v[1] + 0.5) for v in verts]
-        return verts, faces, uvs
-    for j in range(2):
-        for i in range(2):
-            base = len(verts)
-            for a, b in ((0, 0), (1, 0), (1, 1), (0, 1)):
-                verts.append((x0 + (i + a) / 2, (j + b) / 2 - 0.5, 0.0))
-            faces.append([base, base + 1, base + 2, base + 3])
-    uvs = [(v[0] - x0, v[1] + 0.5) for v in verts]
-    return verts, faces, uvs
-
-
-def make(joined):
-    verts, faces, uvs = grid_island(-1.0, joined)
-    n = len(verts)
-    verts += [(0, -0.5, 0), (1, -0.5, 0), (1, 0.5, 0), (0, 0.5, 0)]  # the second island: one quad
-    faces.append([n, n + 1, n + 2, n + 3])
-    uvs += [(0, 0), (1, 0), (1, 1), (0, 1)]
-    me = bpy.data.meshes.new("islands")
-    me.from_pydata(verts, [], faces)
-    layer = me.uv_layers.new(name="UVMap")
-    for loop in me.loops:
-        layer.uv[loop.index].vector = uvs[loop.vertex_index]
-    ob = bpy.data.objects.new("islands", me)
-    scene.collection.objects.link(ob)
-    ob.tam_hatching.tam = tam
-    ob.tam_hatching.scheme = "THRESHOLD"
-    ob.tam_hatching.stroke_scale = h / 64.0
-    return ob
-
-
-add_camera(location=(0, 0, 4), ortho=2.0)
-add_sun(theta=math.acos(0.5))
-paths = {}
-for joined in (True, False):
-    ob = make(joined)
-    for on in (False, True):
-        ob.tam_hatching.tile_variation = on
-        paths[f"{int(joined)}{int(on)}"] = render_png(f"{out}/islands_{int(joined)}{int(on)}.png")
-    bpy.data.objects.remove(ob)
-emit(paths)
-"""
-)
+ISLANDS = SCENE_PRELUDE + snippet("uv_islands/islands")
 
 
 def _corr(a: np.ndarray, b: np.ndarray) -> float:
@@ -159,21 +101,7 @@ def test_island_density_relative_to_the_median():
 
 
 def test_the_object_panel_notes_uv_islands_of_uneven_density(bpy_run):
-    run = bpy_run(
-        """
-        import tam_hatching
-        from tam_hatching.render import mesh_batches
-        tam_hatching.register()
-        bpy.ops.mesh.primitive_cube_add()
-        cube = bpy.context.object
-        layer = cube.data.uv_layers.active
-        even = mesh_batches.uv_density_note(cube.data, layer)
-        for loop in cube.data.loops:  # the first face's island shrunk 5x in UV
-            if loop.index < 4:
-                layer.uv[loop.index].vector *= 0.2
-        emit([even, mesh_batches.uv_density_note(cube.data, layer)])
-        """
-    )
+    run = bpy_run(snippet("uv_islands/panel"))
     even, uneven = run.result
     assert even == []
     assert uneven[0] == "UV islands differ 5.0x in texel density"
