@@ -18,6 +18,7 @@ from types import ModuleType
 import pytest
 
 from helpers.blender import REPO_ROOT, UserDirs, run_bpy
+from helpers.snippets import snippet
 
 ADDON_ID = "tam_hatching"
 REPO = "user_default"
@@ -29,89 +30,7 @@ BPY53_EXTRA_DEPS = {"attrs", "cattrs", "typing-extensions"}  # what bpy 5.3 need
 SUITE_RUNNER = {"pytest-xdist", "execnet"}  # the whole suite runs on .venv53 in two workers (scripts/test)
 
 # Blender-side code: what of the add-on is present in bpy right now.
-LEAK_PROBE = """
-import sys
-import addon_utils
-
-def _subclasses(root):
-    seen, stack = [], [root]
-    while stack:
-        for sub in stack.pop().__subclasses__():
-            if sub not in seen:
-                seen.append(sub)
-                stack.append(sub)
-    return seen
-
-def _ours(name, pkg):
-    return name == pkg or name.startswith(pkg + ".")
-
-def snapshot(pkg):
-    '''Everything a registered add-on can leave in bpy, as sorted lists of names.'''
-    props = []
-    for name in dir(bpy.types):
-        rna = getattr(getattr(bpy.types, name, None), "bl_rna", None)
-        try:
-            keys = rna.properties.keys() if rna is not None else []
-        except Exception:
-            keys = []
-        props += [f"{name}.{key}" for key in keys if key.lower().startswith("tam")]
-    handlers = []
-    for name in dir(bpy.app.handlers):
-        funcs = getattr(bpy.app.handlers, name)
-        if isinstance(funcs, list):
-            handlers += [f"{name}:{getattr(f, '__module__', '')}.{getattr(f, '__qualname__', '')}"
-                         for f in funcs if _ours(getattr(f, "__module__", "") or "", pkg)]
-    return {
-        "types": sorted(n for n in dir(bpy.types) if n.lower().startswith("tam")),
-        "classes": sorted({f"{c.__module__}.{c.__qualname__}" for c in _subclasses(bpy.types.bpy_struct)
-                           if _ours(c.__module__ or "", pkg) and getattr(c, "is_registered", False)}),
-        "props": sorted(props),
-        "handlers": sorted(handlers),
-        "addon_enabled": pkg in bpy.context.preferences.addons,
-    }
-
-def raise_error(ex):
-    raise ex
-
-def enable(pkg):
-    mod = addon_utils.enable(pkg, default_set=True, handle_error=raise_error)
-    assert mod is not None, f"enable({pkg!r}) returned None"
-    return mod
-
-def disable(pkg):
-    addon_utils.disable(pkg, default_set=True, handle_error=raise_error)
-
-def check_lists(pkg, registered):
-    '''registration.py's own lists agree with `registered`.'''
-    reg = sys.modules[pkg + ".registration"]
-    for cls in reg.CLASSES:
-        assert getattr(cls, "is_registered", False) == registered, (cls, registered)
-    for owner, _group in reg.POINTER_PROPERTIES:
-        assert hasattr(owner, reg.PROPERTY_NAME) == registered, (owner, registered)
-    for list_name, function in reg.HANDLERS:
-        assert (function in getattr(bpy.app.handlers, list_name)) == registered, (function, registered)
-    return len(reg.CLASSES)
-
-def cycle(pkg, times):
-    '''Enable/disable `times` times; return the snapshots and what the enabled add-on showed.'''
-    before = snapshot(pkg)
-    enabled, after, prefs = [], [], None
-    for _ in range(times):
-        mod = enable(pkg)
-        enabled.append(snapshot(pkg))
-        class_count = check_lists(pkg, True)
-        p = bpy.context.preferences.addons[pkg].preferences
-        prefs = {"type": type(p).__name__, "tam_resolution": p.tam_resolution,
-                 "bake_resolution": p.bake_resolution,
-                 "tone_count": p.tone_count, "candidate_count": p.candidate_count}
-        disable(pkg)
-        after.append(snapshot(pkg))
-        check_lists(pkg, False)
-    return {"before": before, "enabled": enabled, "after": after, "prefs": prefs,
-            "class_count": class_count, "file": mod.__file__,
-            "object_prop": hasattr(bpy.types.Object, "tam_hatching"),
-            "scene_prop": hasattr(bpy.types.Scene, "tam_hatching")}
-"""
+LEAK_PROBE = snippet("extension/leak_probe")
 
 
 def load_module(name: str, path: Path) -> ModuleType:
@@ -202,15 +121,7 @@ def assert_no_leftovers(report: dict) -> None:
 def test_package_imports_without_bpy() -> None:
     # bpy blocked: the package and its pure-numpy core must import anyway.
     run = run_bpy(
-        """
-        import importlib, pkgutil, sys
-        sys.modules["bpy"] = None  # any `import bpy` now raises ImportError
-        import tam_hatching, tam_hatching.core
-        names = [m.name for m in pkgutil.walk_packages(tam_hatching.core.__path__, "tam_hatching.core.")]
-        for name in names:
-            importlib.import_module(name)
-        emit({"file": tam_hatching.__file__, "core_modules": names})
-        """,
+        snippet("extension/without_bpy"),
         import_bpy=False,
     )
     assert Path(run.result["file"]).resolve() == REPO_ROOT / "tam_hatching" / "__init__.py"
@@ -303,19 +214,8 @@ def test_installed_extension_enables_and_disables_cleanly(
     assert (repo_dir / ADDON_ID / "blender_manifest.toml").is_file(), out
 
     run = run_bpy(
-        LEAK_PROBE
-        + f"""
-import pathlib
-local = pathlib.Path(bpy.utils.user_resource("EXTENSIONS", path=".local"))
-def wheel_files():
-    return sorted(str(p.relative_to(local)) for p in local.glob("lib/python*/site-packages/PIL/__init__.py"))
-report = cycle({EXTENSION_MODULE!r}, 3)
-enable({EXTENSION_MODULE!r})
-report["wheels_enabled"] = wheel_files()
-disable({EXTENSION_MODULE!r})
-report["wheels_disabled"] = wheel_files()
-emit(report)
-""",
+        LEAK_PROBE + snippet("extension/enable_disable"),
+        args=[EXTENSION_MODULE],
         user_dirs=blender_user_dirs,
     )
     report = run.result
@@ -395,19 +295,8 @@ def test_this_platforms_zip_installs_and_imports_its_own_pillow(
     site.mkdir(parents=True)
 
     run = run_bpy(
-        LEAK_PROBE
-        + f"""
-import importlib.metadata, io
-mod = enable({EXTENSION_MODULE!r})
-report = {{"file": mod.__file__, "class_count": check_lists({EXTENSION_MODULE!r}, True),
-          "classes": snapshot({EXTENSION_MODULE!r})["classes"]}}
-from PIL import Image
-png = io.BytesIO()
-Image.new("L", (3, 2), 77).save(png, format="PNG")
-back = Image.open(io.BytesIO(png.getvalue()))
-emit({{**report, "pil": sys.modules["PIL"].__file__, "version": importlib.metadata.version("pillow"),
-      "png": [back.size, back.mode, back.getpixel((2, 1))]}})
-""",
+        LEAK_PROBE + snippet("extension/own_pillow"),
+        args=[EXTENSION_MODULE],
         user_dirs=blender_user_dirs,
     )
     report = run.result
@@ -435,71 +324,7 @@ def test_enable_from_checkout(blender_user_dirs: UserDirs) -> None:
 @pytest.mark.smoke
 def test_failed_register_leaves_nothing_behind(blender_user_dirs: UserDirs) -> None:
     run = run_bpy(
-        LEAK_PROBE
-        + """
-from bpy.app.handlers import persistent
-from bpy.props import IntProperty
-import tam_hatching.registration as reg
-
-class TAM_PG_probe(bpy.types.PropertyGroup):
-    value: IntProperty()
-
-class TAM_OT_broken(bpy.types.Operator):
-    bl_idname = "not a valid idname"  # register_class raises on this
-    bl_label = "Broken"
-
-@persistent
-def probe_handler(*_args):
-    pass
-
-calls = []
-def failing_setup():
-    raise RuntimeError("setup failed on purpose")
-
-pkg = "tam_hatching"
-before = snapshot(pkg)
-saved = (list(reg.CLASSES), list(reg.POINTER_PROPERTIES), list(reg.HANDLERS), list(reg.HOOKS))
-reg.CLASSES.append(TAM_PG_probe)
-reg.POINTER_PROPERTIES[:] = [(bpy.types.Object, TAM_PG_probe), (bpy.types.Scene, TAM_PG_probe)]
-reg.HANDLERS.append(("load_post", probe_handler))
-
-outcomes = {}
-# 1. Fails in a hook, after classes, properties, handlers and one hook are in place.
-reg.HOOKS[:] = [(lambda: calls.append("setup"), lambda: calls.append("teardown")),
-                (failing_setup, lambda: calls.append("never"))]
-try:
-    reg.register()
-    outcomes["hook"] = "registered"
-except RuntimeError as ex:
-    outcomes["hook"] = str(ex)
-outcomes["hook_left"] = (snapshot(pkg) == before and not hasattr(bpy.types.Object, "tam_hatching")
-                         and TAM_PG_probe.is_registered is False)
-outcomes["handler_left"] = probe_handler in bpy.app.handlers.load_post
-
-# 2. Fails on a class after others registered.
-reg.HOOKS[:] = []
-reg.CLASSES.append(TAM_OT_broken)
-try:
-    reg.register()
-    outcomes["class"] = "registered"
-except Exception as ex:
-    outcomes["class"] = type(ex).__name__
-outcomes["class_left"] = snapshot(pkg) == before and TAM_PG_probe.is_registered is False
-reg.CLASSES.remove(TAM_OT_broken)
-
-# 3. A full register shows everything; unregister removes it; a second unregister is harmless.
-reg.register()
-registered = snapshot(pkg)
-outcomes["props_on"] = [hasattr(bpy.types.Object, "tam_hatching"), hasattr(bpy.types.Scene, "tam_hatching")]
-outcomes["handler_on"] = probe_handler in bpy.app.handlers.load_post
-reg.unregister()
-reg.unregister()
-outcomes["final_clean"] = snapshot(pkg) == before
-outcomes["registered_props"] = registered["props"]
-outcomes["calls"] = calls
-reg.CLASSES[:], reg.POINTER_PROPERTIES[:], reg.HANDLERS[:], reg.HOOKS[:] = saved
-emit(outcomes)
-""",
+        LEAK_PROBE + snippet("extension/failed_register"),
         user_dirs=blender_user_dirs,
     )
     out = run.result
