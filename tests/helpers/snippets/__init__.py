@@ -5,6 +5,7 @@ A test runs one in a child Blender (helpers/blender.py run_bpy) after a prelude,
 and run_bpy define for it in an ``if TYPE_CHECKING:`` block (``from ..scene_prelude import add_plane``,
 ``from ..child import emit``): the checkers read it, and at run time the names are already there.
 Python values reach a snippet as ``sys.argv[1:]`` (run_bpy's args), never pasted into its text.
+A file named ``*prelude.py`` runs before others, which import from it: ruff leaves its unused imports.
 """
 
 from __future__ import annotations
