@@ -14,75 +14,15 @@ import pytest
 
 from helpers.blender import UserDirs, run_bpy
 from helpers.render_scene import read_png
+from helpers.snippets import snippet
 
 pytestmark = pytest.mark.blender
 
-PRELUDE = r"""
-import sys
-import tam_hatching
-from tam_hatching.assets import datablocks as assets
+PRELUDE = snippet("saved_default/prelude")
 
-tam_hatching.register()
-out = sys.argv[1]
+MAKE = PRELUDE + snippet("saved_default/make")
 
-
-def carriers():
-    return sorted((ng.name, ng.get(assets.DEFAULT_KEY, "")) for ng in bpy.data.node_groups)
-
-
-def render(path):
-    sc = bpy.context.scene
-    sc.render.filepath = path
-    bpy.ops.render.render(write_still=True)
-"""
-
-MAKE = (
-    PRELUDE
-    + r"""
-bpy.ops.wm.read_homefile(use_empty=True)
-sc = bpy.context.scene
-res = {}
-bpy.ops.mesh.primitive_uv_sphere_add(radius=1.0)
-sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
-sc.collection.objects.link(sun)
-sun.rotation_euler = (0.6, 0.2, 0.0)
-cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
-sc.collection.objects.link(cam)
-sc.camera = cam
-cam.location, cam.rotation_euler = (0.0, -5.0, 0.0), (1.5708, 0.0, 0.0)
-sc.render.resolution_x, sc.render.resolution_y = 96, 72
-sc.render.image_settings.file_format = "PNG"
-s = sc.tam_hatching
-s.default_tones, s.default_size, s.default_levels = 16, 64, 2
-# Another engine: the file gets nothing of ours.
-sc.render.engine = "BLENDER_WORKBENCH"
-bpy.ops.wm.save_as_mainfile(filepath=out + "/workbench.blend")
-res["workbench"] = carriers()
-sc.render.engine = "TAM_HATCHING"
-render(out + "/before.png")
-bpy.ops.wm.save_as_mainfile(filepath=out + "/scene.blend")
-res["saved"] = carriers()
-# A second save keeps the one carrier; another default style replaces it.
-bpy.ops.wm.save_mainfile()
-res["again"] = carriers()
-s.default_style = "stipple"
-bpy.ops.wm.save_as_mainfile(filepath=out + "/stipple.blend", copy=True)
-res["stipple"] = carriers()
-emit(res)
-"""
-)
-
-OPEN = (
-    PRELUDE
-    + r"""
-import os
-bpy.ops.wm.open_mainfile(filepath=out + "/scene.blend")
-res = {"carriers": carriers()}
-render(out + "/after.png")
-res["cache"] = sorted(os.listdir(os.environ["TAM_HATCHING_CACHE"]))
-emit(res)
-"""
-)
+OPEN = PRELUDE + snippet("saved_default/open")
 
 
 @pytest.mark.slow
