@@ -11,46 +11,17 @@ import pytest
 from PIL import Image
 
 from helpers.blender import REPO_ROOT, child_env, deprecations
+from helpers.snippets import snippet
 
 pytestmark = pytest.mark.blender
 RENDER = [sys.executable, str(REPO_ROOT / "scripts" / "lib" / "render.py")]
 
-SCENE = """
-import math, sys
-sys.path.insert(0, {repo!r} + "/scripts/lib")
-from _blender import enable_addon
-enable_addon()
-for ob in list(bpy.data.objects):
-    bpy.data.objects.remove(ob)
-sc = bpy.context.scene
-sc.render.engine = "TAM_HATCHING"
-sc.render.resolution_x, sc.render.resolution_y = 96, 72
-sc.view_settings.view_transform = "Standard"
-sc.render.use_stamp_date = sc.render.use_stamp_render_time = sc.render.use_stamp_filename = False
-sc.tam_hatching.default_tones = 16
-sc.tam_hatching.default_size = 64
-sc.tam_hatching.default_levels = 2
-bpy.ops.mesh.primitive_uv_sphere_add(radius=1.0)
-sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
-sc.collection.objects.link(sun)
-sun.rotation_euler = (0.3, 0.0, 0.0)
-sun.keyframe_insert("rotation_euler", frame=1)
-sun.rotation_euler = (1.2, 0.0, 0.0)
-sun.keyframe_insert("rotation_euler", frame=4)
-if {camera}:
-    cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
-    sc.collection.objects.link(cam)
-    sc.camera = cam
-    cam.location = (0.0, -6.0, 0.0)
-    cam.rotation_euler = (math.pi / 2, 0.0, 0.0)
-sc.frame_start, sc.frame_end = 1, 4
-bpy.ops.wm.save_as_mainfile(filepath={path!r})
-"""
+SCENE = snippet("render_command/scene")
 
 
 def _blend(bpy_run, tmp_path: Path, camera: bool = True) -> Path:
     path = tmp_path / ("scene.blend" if camera else "nocam.blend")
-    bpy_run(SCENE.format(repo=str(REPO_ROOT), camera=camera, path=str(path)))
+    bpy_run(SCENE, args=[str(REPO_ROOT), "1" if camera else "", str(path)])
     return path
 
 
