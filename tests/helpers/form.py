@@ -13,101 +13,16 @@ import numpy as np
 
 from helpers import meshes
 from helpers.render_scene import blur
+from helpers.snippets import snippet
 
-# Snippet code (after SCENE_PRELUDE, with `cam` the orthographic camera of ortho scale ORTHO and `res`
-# the image size): principal_directions(ob, step, torus=True) -> (2, n, n) screen angles in degrees
-# (image x right, y down) of a torus' two principal directions (around the tube, along the ring) per
-# grid pixel (every `step` px) where the pixel's ray hits it, NaN elsewhere; for another object 0 where
-# it is hit.
-PRINCIPAL_DIRECTIONS = r"""
-from mathutils import Vector
-
-
-def principal_directions(ob, step, torus=True):
-    m = cam.matrix_world
-    right, up, back = (Vector(m.col[i][:3]).normalized() for i in range(3))
-    n = res // step
-    out_a = np.full((2, n, n), np.nan)
-    inv = ob.matrix_world.inverted()
-    for r in range(n):
-        for c in range(n):
-            x = ((c * step + 0.5) / res - 0.5) * ORTHO
-            y = (0.5 - (r * step + 0.5) / res) * ORTHO
-            origin = inv @ (Vector(m.col[3][:3]) + right * x + up * y)
-            hit, p, _, _ = ob.ray_cast(origin, inv.to_3x3() @ -back)
-            if not hit:
-                continue
-            if not torus:
-                out_a[:, r, c] = 0.0
-                continue
-            phi = math.atan2(p.y, p.x)
-            ring = Vector((-math.sin(phi), math.cos(phi), 0.0))
-            normal = (p - Vector((math.cos(phi), math.sin(phi), 0.0))).normalized()
-            tube = normal.cross(ring)
-            for k, t in enumerate((tube, ring)):
-                out_a[k, r, c] = math.degrees(math.atan2(-t.dot(up), t.dot(right)))
-    return out_a
-"""
-
-# Snippet code (after SCENE_PRELUDE, with `tam` a TAM data-block): the form tests' view, an orthographic
-# camera `cam` of ortho scale ORTHO 45 degrees down at a torus, and add_torus(), a smooth-shaded torus with
-# the TAM and stroke scale 4, its UV map removed (keep_uvs: left), for principal_directions (appended).
-TORUS_VIEW = (
-    r"""
-ORTHO = 3.0
-cam = add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=ORTHO)
-
-
-def add_torus(keep_uvs=False):
-    bpy.ops.mesh.primitive_torus_add(major_segments=96, minor_segments=32)
-    torus = bpy.context.object
-    bpy.ops.object.shade_smooth()
-    if not keep_uvs:
-        torus.data.uv_layers.remove(torus.data.uv_layers[0])
-    torus.tam_hatching.tam = tam
-    torus.tam_hatching.stroke_scale = 4.0
-    return torus
-"""
-    + PRINCIPAL_DIRECTIONS
-)
-
-# Snippet code (after SCENE_PRELUDE; argv: TAM path, output folder, size in px, tube_file's file): the
-# deformation tests' scene, an orthographic front view of 100 px per metre and a tube `cyl` (radius 0.5,
-# height 2, no UV map, its x from -0.65 to 0.35 m) bound with weight 1 to the bone of `rig` (pose bone
-# `pose`), with a shape key `key` that moves it 0.3 m along x (value 0).
-RIGGED_TUBE = r"""
-import json
-tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
-tube = json.loads(open(sys.argv[4]).read())
-setup_render(res=res)
-tam = load_tam(tam_path)
-add_camera(location=(0, -5, 0), rotation=(math.pi / 2, 0, 0), ortho=res / 100.0)  # 100 px per metre
-add_sun(theta=math.radians(60), phi=math.radians(-40))
-mesh = bpy.data.meshes.new("tube")
-mesh.from_pydata([tuple(p) for p in tube["positions"]], [], [tuple(t) for t in tube["triangles"]])
-mesh.shade_smooth()
-cyl = bpy.data.objects.new("tube", mesh)
-scene.collection.objects.link(cyl)
-cyl.location.x = -0.15
-cyl.tam_hatching.tam = tam
-cyl.tam_hatching.stroke_scale = 2.0
-arm_data = bpy.data.armatures.new("rig")
-rig = bpy.data.objects.new("rig", arm_data)
-scene.collection.objects.link(rig)
-bpy.context.view_layer.objects.active = rig
-bpy.ops.object.mode_set(mode="EDIT")
-bone = arm_data.edit_bones.new("bone")
-bone.head, bone.tail = (0, 0, -1), (0, 0, 1)
-bpy.ops.object.mode_set(mode="OBJECT")
-cyl.vertex_groups.new(name="bone").add(list(range(len(mesh.vertices))), 1.0, "REPLACE")
-cyl.modifiers.new("rig", "ARMATURE").object = rig
-pose = rig.pose.bones["bone"]
-cyl.shape_key_add(name="Basis")
-key = cyl.shape_key_add(name="moved")
-for point in key.data:
-    point.co.x += 0.3
-key.value = 0.0
-"""
+# Snippet text (files under helpers/snippets/form/, which say what they define and need):
+# PRINCIPAL_DIRECTIONS, principal_directions(ob, step, torus=True), the screen angles of a torus' principal
+# directions per grid pixel; TORUS_VIEW, the form tests' orthographic view of a torus and add_torus(), with
+# PRINCIPAL_DIRECTIONS after it; RIGGED_TUBE, the deformation tests' scene of a tube bound to a bone, with
+# a shape key.
+PRINCIPAL_DIRECTIONS = snippet("form/principal_directions_prelude")
+TORUS_VIEW = snippet("form/torus_view_prelude") + PRINCIPAL_DIRECTIONS
+RIGGED_TUBE = snippet("form/rigged_tube_prelude")
 
 
 def tube_file(folder: Path) -> Path:
