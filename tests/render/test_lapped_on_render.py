@@ -24,6 +24,7 @@ from helpers.form import (
     tube_inside,
 )
 from helpers.render_scene import SCENE_PRELUDE, darkness, read_png, tam_file
+from helpers.snippets import snippet
 
 pytestmark = pytest.mark.blender
 
@@ -31,57 +32,7 @@ RES = 480
 STEP = 4  # px between the grid pixels measured
 
 TORUS = (
-    SCENE_PRELUDE
-    + r"""
-import os
-import time
-from pathlib import Path
-from tam_hatching.render import mesh_batches
-tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
-setup_render(res=res)
-tam = load_tam(tam_path)
-"""
-    + TORUS_VIEW
-    + r"""
-add_sun(theta=math.radians(50), phi=math.radians(30))
-torus = add_torus()
-
-
-def state(mesh):
-    # Every attribute's bytes (mesh_batches.geometry_key hashes them all), the UV maps, the names.
-    return [mesh_batches.geometry_key(mesh), len(mesh.uv_layers), sorted(a.name for a in mesh.attributes)]
-
-
-def timed_render(name):
-    t0 = time.perf_counter()
-    path = render_png(f"{out}/{name}.png")
-    return path, time.perf_counter() - t0
-
-
-r = {"directions": principal_directions(torus, step).tolist(), "setting": scene.tam_hatching.lapped_on_render}
-before = state(torus.data)
-r["first"], r["first seconds"] = timed_render("first")  # the default: patches made on render
-r["again"], r["again seconds"] = timed_render("again")
-r["unchanged"] = state(torus.data) == before
-folder = Path(os.environ["TAM_HATCHING_CACHE"]) / "lapped"
-r["cache files"] = sorted(p.name for p in folder.glob("*.npz"))
-scene.tam_hatching.lapped_on_render = False
-r["box"] = render_png(f"{out}/box.png")
-# A Subdivision Surface changes the topology: the box projection, with a note.
-subsurf = torus.modifiers.new("subsurf", "SUBSURF")
-scene.tam_hatching.lapped_on_render = True
-r["subsurf"] = render_png(f"{out}/subsurf.png")
-scene.tam_hatching.lapped_on_render = False
-r["subsurf box"] = render_png(f"{out}/subsurf_box.png")
-torus.modifiers.remove(subsurf)
-# Unwrap for Hatching writes the same patches onto the mesh: the same strokes.
-bpy.ops.object.select_all(action="DESELECT")
-torus.select_set(True)
-bpy.context.view_layer.objects.active = torus
-r["unwrap"] = sorted(bpy.ops.tam.unwrap_for_hatching(method="LAPPED"))
-r["operator"] = render_png(f"{out}/operator.png")
-emit(r)
-"""
+    SCENE_PRELUDE + snippet("lapped_on_render/torus_head") + TORUS_VIEW + snippet("lapped_on_render/torus")
 )
 
 
@@ -121,35 +72,7 @@ def test_a_mesh_without_uvs_gets_lapped_patches_on_its_first_render(
     assert "'Torus' has no UV map and modifiers that change its topology" in run.stdout
 
 
-CACHED = (
-    SCENE_PRELUDE
-    + r"""
-import os
-import time
-from tam_hatching.render import lapped_on_render
-tam_path, out = sys.argv[1], sys.argv[2]
-setup_render(res=160)
-tam = load_tam(tam_path)
-add_camera(location=(0, -4.5, 4.5), rotation=(math.pi / 4, 0, 0), ortho=3.0)
-add_sun(theta=math.radians(50), phi=math.radians(30))
-bpy.ops.mesh.primitive_torus_add(major_segments=192, minor_segments=64)  # 24,576 triangles
-torus = bpy.context.object
-torus.data.uv_layers.remove(torus.data.uv_layers[0])
-torus.tam_hatching.tam = tam
-torus.tam_hatching.stroke_scale = 4.0
-r = {}
-for name in sys.argv[3:]:
-    if name == "empty cache":  # the control: nothing on disk, nothing in memory
-        os.environ["TAM_HATCHING_CACHE"] = os.environ["TAM_HATCHING_CACHE"] + "-empty"
-        lapped_on_render._MEMORY.clear()
-        pipeline._RENDER_ARRAYS.clear()  # the frames' arrays, which keep their patched twin
-    print(f"-- {name}", flush=True)
-    t0 = time.perf_counter()
-    r[name] = render_png(f"{out}/{name}.png")
-    r[name + " seconds"] = time.perf_counter() - t0
-emit(r)
-"""
-)
+CACHED = SCENE_PRELUDE + snippet("lapped_on_render/cached")
 
 
 def test_a_second_process_reads_the_patches_from_the_cache(tmp_path, tmp_path_factory, blender_user_dirs):
@@ -178,23 +101,7 @@ def test_a_second_process_reads_the_patches_from_the_cache(tmp_path, tmp_path_fa
     assert darkness(first.result["first"]).mean() > 0.02  # the torus is drawn
 
 
-DEFORMED = (
-    SCENE_PRELUDE
-    + RIGGED_TUBE
-    + r"""
-result = {}
-for on in (False, True):
-    scene.tam_hatching.lapped_on_render = on
-    result[f"{on} rest"] = render_png(f"{out}/{on}_rest.png")
-    key.value = 1.0
-    result[f"{on} shape key"] = render_png(f"{out}/{on}_key.png")
-    key.value = 0.0
-    pose.location = (0.3, 0, 0)
-    result[f"{on} bone"] = render_png(f"{out}/{on}_bone.png")
-    pose.location = (0, 0, 0)
-emit(result)
-"""
-)
+DEFORMED = SCENE_PRELUDE + RIGGED_TUBE + snippet("lapped_on_render/deformed")
 
 
 def test_patches_made_on_render_stick_to_a_deforming_mesh(tmp_path, tmp_path_factory, blender_user_dirs):
@@ -216,36 +123,7 @@ def test_patches_made_on_render_stick_to_a_deforming_mesh(tmp_path, tmp_path_fac
         assert residual[f"lapped {motion}"] <= 0.02, motion  # made from the base mesh: carried along
 
 
-CUBE = (
-    SCENE_PRELUDE
-    + r"""
-from bpy_extras.object_utils import world_to_camera_view
-from mathutils import Vector
-tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
-setup_render(res=res)
-tam = load_tam(tam_path)
-cam = add_camera(location=(6.0, -6.0, 5.0), rotation=(math.radians(60), 0, math.radians(45)), ortho=4.2)
-aim_sun(add_sun(), (-0.3, 0.6, -0.75))  # the three faces seen, each its own mid tone
-bpy.ops.mesh.primitive_cube_add(size=2.0)
-cube = bpy.context.object
-cube.data.uv_layers.remove(cube.data.uv_layers[0])
-cube.tam_hatching.tam = tam
-cube.tam_hatching.stroke_scale = 2.0
-bpy.context.view_layer.update()
-faces = []  # each face the camera sees, as its corners in pixels (x right, y down)
-for poly in cube.data.polygons:
-    if poly.normal.dot(Vector(cam.location).normalized()) > 0.2:
-        world = [cube.matrix_world @ cube.data.vertices[i].co for i in poly.vertices]
-        pts = [world_to_camera_view(scene, cam, w) for w in world]
-        faces.append([[p.x * res, (1.0 - p.y) * res] for p in pts])
-r = {"faces": faces, "cut": render_png(f"{out}/cut.png")}
-from tam_hatching.render import unwrap
-unwrap.CREASE_ANGLE = math.pi  # the control: patches wrap over the edges, as before they were cut there
-pipeline._RENDER_ARRAYS.clear()  # the frames' arrays keep their patches
-r["wrapped"] = render_png(f"{out}/wrapped.png")
-emit(r)
-"""
-)
+CUBE = SCENE_PRELUDE + snippet("lapped_on_render/cube")
 
 
 def _face_coherence(d: np.ndarray, corners: list[list[float]]) -> float:
@@ -284,26 +162,9 @@ def test_patches_stop_at_a_flat_shaded_cubes_edges(tmp_path, tmp_path_factory, b
 
 STRETCHED = (
     SCENE_PRELUDE
-    + r"""
-tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
-setup_render(res=res)
-tam = load_tam(tam_path)
-"""
+    + snippet("lapped_on_render/torus_head")
     + TORUS_VIEW
-    + r"""
-add_sun(theta=math.radians(50), phi=math.radians(30))
-torus = add_torus(keep_uvs=True)
-for d in torus.data.uv_layers[0].data:  # squashed 100 to 1 (a map collapsed outright is taken as none)
-    d.uv.y *= 0.01
-r = {"directions": principal_directions(torus, step).tolist()}
-r["stretched"] = render_png(f"{out}/stretched.png")
-torus.tam_hatching.uv_map = torus.data.uv_layers[0].name  # the control: the map named, so drawn
-r["named"] = render_png(f"{out}/named.png")
-torus.tam_hatching.uv_map = ""
-torus.data.uv_layers.remove(torus.data.uv_layers[0])
-r["no map"] = render_png(f"{out}/no_map.png")
-emit(r)
-"""
+    + snippet("lapped_on_render/stretched")
 )
 
 
