@@ -13,54 +13,14 @@ import pytest
 from helpers import form
 from helpers.blender import run_bpy
 from helpers.render_scene import SCENE_PRELUDE, blur, darkness, read_png, tam_file
+from helpers.snippets import snippet
 
 pytestmark = pytest.mark.blender
 
 RES = 384
 STEP = 4  # px between the grid pixels measured
 
-TORUS = (
-    SCENE_PRELUDE
-    + r"""
-from tam_hatching.nodes import eevee_group, eevee_materials
-tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
-setup_render(res=res, tone_from="SCENE")
-scene.render.film_transparent = True
-tam = load_tam(tam_path)
-"""
-    + form.TORUS_VIEW
-    + r"""
-add_sun(theta=math.radians(50), phi=math.radians(30), energy=2.0)
-torus = add_torus()
-torus.tam_hatching.tile_variation = False  # the group has no tile patches: the same tiling as the engine
-m = bpy.data.materials.new("white")
-compat.use_node_tree(m)
-bsdf = m.node_tree.nodes["Principled BSDF"]
-bsdf.inputs["Base Color"].default_value = (0.8, 0.8, 0.8, 1.0)
-bsdf.inputs["Roughness"].default_value = 1.0
-torus.data.materials.append(m)
-result = {"directions": principal_directions(torus, step).tolist()}
-bpy.ops.object.select_all(action="DESELECT")
-torus.select_set(True)
-bpy.context.view_layer.objects.active = torus
-result["unwrap"] = sorted(bpy.ops.tam.unwrap_for_hatching(method="LAPPED"))
-result["engine"] = render_png(f"{out}/engine.png")
-scene.render.engine = eevee_group.EEVEE_ENGINE
-scene.eevee.taa_render_samples = 1
-result["plain"] = render_png(f"{out}/plain.png")
-assert eevee_materials.hatch_objects([torus], scene).changed
-t0 = time.perf_counter()
-result["lapped"] = render_png(f"{out}/lapped.png")
-result["lapped seconds"] = time.perf_counter() - t0
-# The control: the group without its patch path (Attributes the mesh lacks read 0).
-group = eevee_materials.hatching_nodes(m)[0].node_tree
-for node in group.nodes:
-    if node.bl_idname == "ShaderNodeAttribute" and node.attribute_name.startswith("TAM_lapped"):
-        node.attribute_name = "TAM_missing"
-result["no patches"] = render_png(f"{out}/no_patches.png")
-emit(result)
-"""
-).replace("import numpy as np\n", "import time\nimport numpy as np\n", 1)
+TORUS = SCENE_PRELUDE + snippet("eevee_lapped/torus_head") + form.TORUS_VIEW + snippet("eevee_lapped/torus")
 
 
 def tone_error(path: str, reference: str, mask: np.ndarray) -> float:
@@ -135,69 +95,9 @@ def test_eevee_group_follows_lapped_patches(tmp_path, tmp_path_factory, blender_
 
 MADE_ON_RENDER = (
     SCENE_PRELUDE
-    + r"""
-from tam_hatching import jobs
-from tam_hatching.nodes import eevee_group
-from tam_hatching.render import mesh_batches
-tam_path, out, res, step = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
-setup_render(res=res, tone_from="SCENE")
-scene.render.film_transparent = True
-tam = load_tam(tam_path)
-"""
+    + snippet("eevee_lapped/torus_head")
     + form.TORUS_VIEW
-    + r"""
-add_sun(theta=math.radians(50), phi=math.radians(30), energy=2.0)
-torus = add_torus()
-torus.tam_hatching.tile_variation = False
-m = bpy.data.materials.new("white")
-compat.use_node_tree(m)
-bsdf = m.node_tree.nodes["Principled BSDF"]
-bsdf.inputs["Base Color"].default_value = (0.8, 0.8, 0.8, 1.0)
-bsdf.inputs["Roughness"].default_value = 1.0
-torus.data.materials.append(m)
-
-
-def state(mesh):
-    return [mesh_batches.geometry_key(mesh), len(mesh.uv_layers), sorted(a.name for a in mesh.attributes),
-            sorted(mesh.keys())]
-
-
-def hatch(name):
-    del jobs.REPORTS[:]
-    r = sorted(bpy.ops.tam.hatch_materials())
-    reports = list(jobs.REPORTS)
-    result[name + " lapped"] = mesh_batches.has_lapped(torus.data)
-    result[name + " uv maps"] = len(torus.data.uv_layers)
-    result[name] = render_png(f"{out}/{name}.png")
-    result[name + " reports"] = [m for _, m in reports]
-    return r
-
-
-result = {"directions": principal_directions(torus, step).tolist()}
-bpy.ops.object.select_all(action="DESELECT")
-torus.select_set(True)
-bpy.context.view_layer.objects.active = torus
-before = state(torus.data)
-result["engine"] = render_png(f"{out}/engine.png")  # patches made on render, not written
-scene.render.engine = eevee_group.EEVEE_ENGINE
-scene.eevee.taa_render_samples = 1
-# The control: Lapped Patches on Render off, so the engine draws the box projection and nothing is written.
-scene.tam_hatching.lapped_on_render = False
-hatch("setting off")
-bpy.ops.tam.remove_hatching()
-scene.tam_hatching.lapped_on_render = True
-bpy.ops.ed.undo_push(message="before hatching")
-hatch("written")
-bpy.ops.ed.undo_push(message="Hatch Materials (EEVEE)")
-bpy.ops.tam.remove_hatching()
-bpy.ops.ed.undo_push(message="Remove Hatching")
-result["removed"] = state(torus.data) == before
-bpy.ops.ed.undo()  # back to hatched: the patches are there again
-result["undo remove"] = mesh_batches.has_lapped(bpy.data.objects["Torus"].data)
-bpy.ops.ed.undo()  # back to before: no patches
-result["undo hatch"] = state(bpy.data.objects["Torus"].data) == before
-emit(result)
-"""
+    + snippet("eevee_lapped/made_on_render")
 )
 
 
