@@ -7,8 +7,11 @@ keys and armatures), so a deformed mesh carries them as it carries the operator'
 to it: the mesh data stays as the user left it. They are kept in memory across frames and on disk by the
 base mesh's content (core/lapped_cache.py, beside the built-in TAMs: TAM_HATCHING_CACHE moves both), so a
 farm's processes make them once. Where the evaluated mesh's topology differs from the base mesh (a
-Subdivision Surface, a Remesh, geometry nodes) the per-corner values cannot be carried over, and a mesh
-over MAX_TRIANGLES would hold the first frame for long: both keep the box projection, with a note.
+Mirror, a Subdivision Surface) the per-corner values cannot be carried over: if the stack gives the same
+mesh at every frame (``still_modifiers``: no shape keys, no deforming or animated modifiers) the patches
+are made on the evaluated mesh instead, as drawn; otherwise (an Armature after a Mirror, geometry nodes),
+and for a mesh over MAX_TRIANGLES, which would hold the first frame for long, the box projection stays,
+with a note.
 
 The Rendered viewport and the Solid preview draw the same patches, from the same caches: a mesh's first
 ones are made by the viewport update that first needs them (it waits once, about 1 s at 60k triangles);
@@ -107,6 +110,66 @@ def recipe(obj: Any, scene: Any, settings: Any = None) -> tuple[float, float, un
     return float(s.stroke_scale), unwrap.stroke_angle(obj, scene), unwrap.stroke_guide(s)
 
 
+# Modifiers that change the topology but, on a mesh without shape keys, give the same mesh every frame
+# (a mesh without a UV map drawn through them gets patches made on its evaluated mesh), and geometry nodes
+# groups known to keep the geometry still (Smooth by Angle, which opening files saved with Auto Smooth adds).
+STILL_MODIFIERS = frozenset(
+    {
+        "MIRROR",
+        "SUBSURF",
+        "ARRAY",
+        "SOLIDIFY",
+        "BEVEL",
+        "TRIANGULATE",
+        "WELD",
+        "EDGE_SPLIT",
+        "DECIMATE",
+        "REMESH",
+        "SCREW",
+        "WEIGHTED_NORMAL",
+        "SKIN",
+        "WIREFRAME",
+    }
+)
+STILL_NODE_GROUPS = ("Smooth by Angle",)
+
+
+def still_modifiers(obj: Any) -> bool:
+    """Whether an object's mesh comes out of its modifier stack the same at every frame: every enabled
+    modifier one of STILL_MODIFIERS (or a still geometry nodes group), none animated, no shape keys.
+    """
+    mesh = obj.data
+    if getattr(mesh, "shape_keys", None) is not None:
+        return False
+    anim = getattr(obj, "animation_data", None)
+    if anim is not None and (
+        any(c.data_path.startswith("modifiers") for c in anim.drivers)
+        or (anim.action is not None and any(c.data_path.startswith("modifiers") for c in _fcurves(anim)))
+    ):
+        return False
+    for mod in obj.modifiers:
+        if not (mod.show_render or mod.show_viewport):
+            continue
+        if mod.type == "NODES":
+            group = getattr(mod, "node_group", None)
+            if group is None or not group.name.startswith(STILL_NODE_GROUPS):
+                return False
+        elif mod.type not in STILL_MODIFIERS:
+            return False
+    return True
+
+
+def _fcurves(anim: Any) -> list[Any]:
+    """An animation's F-curves: the action's own (4.x) or those of its layered slots (5.x)."""
+    action = anim.action
+    curves = list(getattr(action, "fcurves", []) or [])
+    for layer in getattr(action, "layers", []) or []:
+        for strip in layer.strips:
+            for bag in getattr(strip, "channelbags", []) or []:
+                curves.extend(bag.fcurves)
+    return curves
+
+
 def _lookup(
     obj: Any,
     base_obj: Any,
@@ -124,12 +187,18 @@ def _lookup(
     if base is None or not hasattr(base, "loops"):
         return None, False
     corner_vert, loop_start = faces = _faces(base)
+    source = "base mesh"
     if not same_topology(obj.data, base, faces):
-        notes.append(
-            f"'{name}' has no UV map and modifiers that change its topology: box projection (Unwrap for "
-            "Hatching puts lapped patches on the base mesh, which such modifiers carry)"
-        )
-        return None, False
+        if not still_modifiers(base_obj):
+            notes.append(
+                f"'{name}' has no UV map and modifiers that change its topology and may move it: box "
+                "projection (Unwrap for Hatching puts lapped patches on the base mesh, which such modifiers "
+                "carry)"
+            )
+            return None, False
+        # Its evaluated mesh is the same every frame: the patches are made on it, as drawn.
+        base, source = obj.data, "evaluated mesh"
+        corner_vert, loop_start = _faces(base)
     n_loops = len(base.loops)
     n_tri = n_loops - 2 * len(loop_start)  # a face of k corners makes k - 2 triangles
     if n_tri > MAX_TRIANGLES:
@@ -151,7 +220,7 @@ def _lookup(
         notes.append(f"'{name}': {exc}: lapped patches follow the form alone")
         guide, painted = unwrap.StrokeGuide("NONE", guide.strength), None
     params = (
-        "lapped on render",
+        f"lapped on render, {source}",
         float(tiles_per_unit),
         float(angle),
         unwrap.LAPPED_BLEND,
@@ -223,9 +292,11 @@ def with_patches(
             return arrays
         share = arrays.uv_stretched
     wanted = recipe(base_obj, scene, settings)
-    # The arrays of an unchanged mesh come back from the frames' cache: so does their patched twin.
+    # The arrays of an unchanged mesh come back from the frames' cache: so does their patched twin, unless
+    # a modifier added or taken away changed which mesh the patches may be made on.
+    memo_key = (wanted, still_modifiers(base_obj))
     memo = getattr(arrays, "_with_patches", None)
-    if memo is not None and memo[0] == wanted:
+    if memo is not None and memo[0] == memo_key:
         out: MeshArrays = memo[1]
         notes.extend(n for n in memo[2] if n not in notes)
         return out
@@ -254,7 +325,7 @@ def with_patches(
             _wait(name)
     else:
         _DUE.discard(name)
-        arrays._with_patches = (wanted, out, kept)  # type: ignore[attr-defined]
+        arrays._with_patches = (memo_key, out, kept)  # type: ignore[attr-defined]
     return out
 
 

@@ -40,13 +40,16 @@ folder = Path(os.environ["TAM_HATCHING_CACHE"]) / "lapped"
 r["cache files"] = sorted(p.name for p in folder.glob("*.npz"))
 scene.tam_hatching.lapped_on_render = False
 r["box"] = render_png(f"{out}/box.png")
-# A Subdivision Surface changes the topology: the box projection, with a note.
+# A Subdivision Surface before an Armature changes the topology and may move the mesh: the box projection,
+# with a note (a still stack gets patches made on its evaluated mesh: test_lapped_evaluated.py).
 subsurf = torus.modifiers.new("subsurf", "SUBSURF")
+armature = torus.modifiers.new("armature", "ARMATURE")
 scene.tam_hatching.lapped_on_render = True
 r["subsurf"] = render_png(f"{out}/subsurf.png")
 scene.tam_hatching.lapped_on_render = False
 r["subsurf box"] = render_png(f"{out}/subsurf_box.png")
 torus.modifiers.remove(subsurf)
+torus.modifiers.remove(armature)
 # Unwrap for Hatching writes the same patches onto the mesh: the same strokes.
 bpy.ops.object.select_all(action="DESELECT")
 torus.select_set(True)

@@ -84,17 +84,20 @@ viewport.update_state(state, dg)
 r["rendered box"] = rendered(state, "rendered_box")
 r["solid box"] = solid("solid_box")
 r["unchanged"] = state_of(torus.data) == before
-# Modifiers that change the topology: the box projection there too, with F12's note (said once).
+# Modifiers that change the topology and may move the mesh: the box projection there too, with F12's note
+# (said once).
 print("-- subsurf", flush=True)
 bpy.app.handlers.depsgraph_update_post.append(lambda _s, depsgraph: viewport.update_state(state, depsgraph))
 scene.tam_hatching.lapped_on_render = True
 torus.modifiers.new("subsurf", "SUBSURF")
+torus.modifiers.new("armature", "ARMATURE")
 bpy.context.view_layer.update()  # the handler gets the updates, as view_update does
 torus.location.x += 0.1
 bpy.context.view_layer.update()
 r["subsurf lapped"] = [it.arrays.lapped is not None for it in state.items]
 # Sculpting changes the base mesh at every stroke: the last patches stand in, made again on leaving.
 torus.modifiers.remove(torus.modifiers["subsurf"])
+torus.modifiers.remove(torus.modifiers["armature"])
 bpy.context.view_layer.update()
 print("-- sculpt", flush=True)
 bpy.context.view_layer.objects.active = torus
