@@ -33,7 +33,7 @@ import numpy as np
 
 from ..assets.datablocks import cache_dir
 from ..core import lapped_cache
-from . import mesh_batches, unwrap
+from . import mesh_batches, stroke_guide, unwrap
 from .mesh_batches import LAPPED_ATTRIBUTES, MeshArrays
 
 MAX_TRIANGLES = 100_000  # about 3 s on a 2-core machine, once (then cached)
@@ -92,7 +92,7 @@ def patches(
     base_obj: Any,
     tiles_per_unit: float,
     angle: float,
-    guide: unwrap.StrokeGuide,
+    guide: stroke_guide.StrokeGuide,
     notes: list[str],
 ) -> np.ndarray | None:
     """The LAPPED_ATTRIBUTES values (slots, corners, 3) for an evaluated mesh object from its base mesh
@@ -102,12 +102,12 @@ def patches(
     return _lookup(obj, base_obj, tiles_per_unit, angle, guide, notes, True)[0]
 
 
-def recipe(obj: Any, scene: Any, settings: Any = None) -> tuple[float, float, unwrap.StrokeGuide]:
+def recipe(obj: Any, scene: Any, settings: Any = None) -> tuple[float, float, stroke_guide.StrokeGuide]:
     """What an object's patches are made with (``patches``' arguments): stroke scale, angle and guide, from
     its TAM ``settings`` (default ``obj.tam_hatching``).
     """
     s = obj.tam_hatching if settings is None else settings
-    return float(s.stroke_scale), unwrap.stroke_angle(obj, scene), unwrap.stroke_guide(s)
+    return float(s.stroke_scale), unwrap.stroke_angle(obj, scene), stroke_guide.of_settings(s)
 
 
 # Modifiers that change the topology but, on a mesh without shape keys, give the same mesh every frame
@@ -175,7 +175,7 @@ def _lookup(
     base_obj: Any,
     tiles_per_unit: float,
     angle: float,
-    guide: unwrap.StrokeGuide,
+    guide: stroke_guide.StrokeGuide,
     notes: list[str],
     remake: bool,
 ) -> tuple[np.ndarray | None, bool]:
@@ -215,10 +215,10 @@ def _lookup(
     co = np.empty(len(base.vertices) * 3, np.float32)
     base.vertices.foreach_get("co", co)
     try:
-        painted = unwrap.guide_vectors(base, guide)
+        painted = stroke_guide.painted(base, guide)
     except ValueError as exc:
         notes.append(f"'{name}': {exc}: lapped patches follow the form alone")
-        guide, painted = unwrap.StrokeGuide("NONE", guide.strength), None
+        guide, painted = stroke_guide.StrokeGuide("NONE", guide.strength), None
     params = (
         f"lapped on render, {source}",
         float(tiles_per_unit),

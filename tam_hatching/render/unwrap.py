@@ -27,11 +27,13 @@ import bpy
 import numpy as np
 
 from ..assets.datablocks import get_tam_for_object
-from ..core.direction_field import AXES, axis_guide, direction_field
+from ..core.direction_field import direction_field
 from ..core.lapped import lapped_patches
 from ..core.mesh_geometry import MeshGeometry, split_creases
 from ..core.styles import style_params
+from . import stroke_guide
 from .mesh_batches import LAPPED_ATTRIBUTES
+from .stroke_guide import DEFAULT_GUIDE, StrokeGuide
 
 UV_NAME = "TAM Hatching UV"
 # Lapped patches take about 0.05 ms of CPU a triangle (51k in 2.5 s and 63k in 3.5 s on a 2-core machine,
@@ -49,63 +51,6 @@ CREASE_ANGLE = math.radians(60.0)
 # 0.026 and 0.159, for 0.6-0.9 s more at 50k triangles).
 LAPPED_SPACING = 4.0
 LAPPED_ITERATIONS = 10
-
-
-class StrokeGuide(NamedTuple):
-    """What steers the direction field where the curvature does not (flat and sphere-like parts): an
-    object setting's ``stroke_guide`` item, its strength, and the painted attribute's name (ATTRIBUTE).
-    """
-
-    kind: str = "AROUND_Z"
-    strength: float = 2.0
-    attribute: str = ""
-
-
-DEFAULT_GUIDE = StrokeGuide()
-
-
-def stroke_guide(settings: Any) -> StrokeGuide:
-    """The guide of an object's TAM settings (``obj.tam_hatching``)."""
-    s = settings
-    return StrokeGuide(str(s.stroke_guide), float(s.guide_strength), str(s.guide_attribute))
-
-
-def painted_guide(mesh: Any, name: str) -> np.ndarray:
-    """A guide painted on ``mesh`` as the attribute ``name``, per vertex (V, 3) in object space: a vector
-    attribute as it is, a colour one as 2 x its displayed value - 1 (mid grey: none), per face corner
-    averaged over each vertex's corners. ValueError where there is no such attribute of a usable kind.
-    """
-    attr = mesh.attributes.get(name) if name else None
-    if attr is None:
-        raise ValueError(f"mesh '{mesh.name}' has no attribute '{name}' for the guide")
-    if attr.data_type == "FLOAT_VECTOR":
-        values = np.empty(len(attr.data) * 3, np.float64)
-        attr.data.foreach_get("vector", values)
-        values = values.reshape(-1, 3)
-    elif attr.data_type in ("FLOAT_COLOR", "BYTE_COLOR"):
-        rgba = np.empty(len(attr.data) * 4, np.float64)
-        attr.data.foreach_get("color_srgb", rgba)
-        values = 2.0 * rgba.reshape(-1, 4)[:, :3] - 1.0
-    else:
-        raise ValueError(f"attribute '{name}' is {attr.data_type}: a guide is a vector or colour attribute")
-    if attr.domain == "CORNER":
-        corner_vert = np.empty(len(mesh.loops), np.int64)
-        mesh.loops.foreach_get("vertex_index", corner_vert)
-        n_v = len(mesh.vertices)
-        sums = np.stack([np.bincount(corner_vert, values[:, k], n_v) for k in range(3)], axis=1)
-        values = sums / np.maximum(np.bincount(corner_vert, minlength=n_v), 1)[:, None]
-    elif attr.domain != "POINT":
-        raise ValueError(
-            f"attribute '{name}' is on the {attr.domain} domain: a guide is per vertex or corner"
-        )
-    if not np.isfinite(values).all():
-        raise ValueError(f"attribute '{name}' holds NaN or infinite values")
-    return values
-
-
-def guide_vectors(mesh: Any, guide: StrokeGuide) -> np.ndarray | None:
-    """The painted guide's vectors where ``guide`` reads one (``painted_guide``), else None."""
-    return painted_guide(mesh, guide.attribute) if guide.kind == "ATTRIBUTE" else None
 
 
 UNCHANGED = " (nothing was changed)"
@@ -255,22 +200,12 @@ def lapped_values(
 ) -> tuple[np.ndarray, int, int]:
     """The LAPPED_ATTRIBUTES values (slots, corners, 3) of a mesh's ``base_arrays``, the patch count and
     the count of faces wider than a patch (``_split_faces``); ValueError (from the core) where its geometry
-    cannot be used. ``painted``: the ATTRIBUTE guide's vectors per base vertex (``guide_vectors``).
+    cannot be used. ``painted``: the ATTRIBUTE guide's vectors per base vertex (``stroke_guide.painted``).
     """
     co, tri_verts, tri_loops, polygons, hard = arrays
     positions, triangles, original = split_creases(co, tri_verts, CREASE_ANGLE, hard)
     geo = MeshGeometry.of(positions, triangles)
-    if guide.kind == "ATTRIBUTE":
-        if painted is None:
-            raise ValueError("the guide is a painted attribute, and none was read")
-        vectors: np.ndarray | None = painted[original]
-    elif guide.kind == "NONE":
-        vectors = None
-    else:
-        way, _, axis = guide.kind.partition("_")
-        if way not in ("AROUND", "ALONG") or axis not in AXES:
-            raise ValueError(f"unknown guide {guide.kind!r}")
-        vectors = axis_guide(geo, axis, around=way == "AROUND")
+    vectors = stroke_guide.vectors_on(geo, guide, painted, original)
     field = direction_field(geo, vectors, guide_weight=guide.strength)
     # A narrower soft border than the core's default (0.15 of the radius, against 0.3): about as wide as
     # the shader's tile patches blend (TILE_BAND), and half the surface less in two patches' overlap,
@@ -297,9 +232,8 @@ def lapped_arrays(
     mesh: Any, tiles_per_unit: float, stroke_angle: float, guide: StrokeGuide
 ) -> tuple[np.ndarray, int, int]:
     """``lapped_values`` of a base mesh (read only)."""
-    return lapped_values(
-        base_arrays(mesh), len(mesh.loops), tiles_per_unit, stroke_angle, guide, guide_vectors(mesh, guide)
-    )
+    painted = stroke_guide.painted(mesh, guide)
+    return lapped_values(base_arrays(mesh), len(mesh.loops), tiles_per_unit, stroke_angle, guide, painted)
 
 
 # On a mesh: its lapped patches were written by Hatch Materials (EEVEE), which Remove Hatching takes away;
@@ -348,7 +282,7 @@ def unwrap_lapped(context: Any, objects: list[Any]) -> LappedSummary:
                 mesh,
                 obj.tam_hatching.stroke_scale,
                 stroke_angle(obj, context.scene),
-                stroke_guide(obj.tam_hatching),
+                stroke_guide.of_settings(obj.tam_hatching),
             )
         except ValueError as exc:
             raise UnwrapError(f"'{obj.name}': {exc}{UNCHANGED}") from exc

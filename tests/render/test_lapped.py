@@ -184,7 +184,7 @@ def test_a_painted_guide_turns_the_strokes(tmp_path, tmp_path_factory, blender_u
     tam = tam_file(tmp_path_factory)
     run = run_bpy(GUIDES, args=[str(tam), str(tmp_path), str(res)], user_dirs=blender_user_dirs)
     r = run.result
-    # The object's default guide is the one the core's callers assume (unwrap.DEFAULT_GUIDE).
+    # The object's default guide is the one the core's callers assume (stroke_guide.DEFAULT_GUIDE).
     assert r["defaults"] == ["AROUND_Z", 2.0, ["AROUND_Z", 2.0, ""]]
     yy, xx = np.mgrid[:res, :res]
     front = np.hypot(xx - res / 2, yy - res / 2) < 0.3 * res  # the sphere's radius is 0.42 res

@@ -2,7 +2,7 @@
 
 from typing import TYPE_CHECKING, Any
 
-from tam_hatching.render.unwrap import DEFAULT_GUIDE
+from tam_hatching.render.stroke_guide import DEFAULT_GUIDE
 
 if TYPE_CHECKING:
     from ..child import bpy, emit
