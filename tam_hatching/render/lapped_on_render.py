@@ -9,9 +9,10 @@ base mesh's content (core/lapped_cache.py, beside the built-in TAMs: TAM_HATCHIN
 farm's processes make them once. Where the evaluated mesh's topology differs from the base mesh (a
 Mirror, a Subdivision Surface) the per-corner values cannot be carried over: if the stack gives the same
 mesh at every frame (``still_modifiers``: no shape keys, no deforming or animated modifiers) the patches
-are made on the evaluated mesh instead, as drawn; otherwise (an Armature after a Mirror, geometry nodes),
-and for a mesh over MAX_TRIANGLES, which would hold the first frame for long, the box projection stays,
-with a note.
+are made on the evaluated mesh instead, as drawn; a Mirror before modifiers that only move vertices (an
+Armature) gets them made on its base mesh mirrored at rest (``mirrored_rest``); otherwise (a Subdivision
+Surface before an Armature, geometry nodes), and for a mesh over MAX_TRIANGLES, which would hold the first
+frame for long, the box projection stays, with a note.
 
 The Rendered viewport and the Solid preview draw the same patches, from the same caches: a mesh's first
 ones are made by the viewport update that first needs them (it waits once, about 1 s at 60k triangles);
@@ -32,7 +33,7 @@ import bpy
 import numpy as np
 
 from ..assets.datablocks import cache_dir
-from ..core import lapped_cache
+from ..core import lapped_cache, mirror
 from . import mesh_batches, stroke_guide, unwrap
 from .mesh_batches import LAPPED_ATTRIBUTES, MeshArrays
 
@@ -170,6 +171,73 @@ def _fcurves(anim: Any) -> list[Any]:
     return curves
 
 
+# Modifiers that move vertices but keep the topology: after a Mirror they leave its corners where they were.
+DEFORMING_MODIFIERS = frozenset(
+    {
+        "ARMATURE",
+        "LATTICE",
+        "HOOK",
+        "CURVE",
+        "MESH_DEFORM",
+        "SURFACE_DEFORM",
+        "CAST",
+        "SIMPLE_DEFORM",
+        "SMOOTH",
+        "CORRECTIVE_SMOOTH",
+        "LAPLACIANSMOOTH",
+        "DISPLACE",
+        "WAVE",
+        "SHRINKWRAP",
+        "WARP",
+        "WEIGHTED_NORMAL",
+    }
+)
+
+
+def mirrored_rest(obj: Any, base: Any, evaluated: Any) -> np.ndarray | None:
+    """The rest positions (V, 3) of ``evaluated``, an object's mesh drawn through one Mirror modifier and
+    otherwise modifiers that only move vertices (an Armature: a character modelled half): its base mesh
+    mirrored as Blender mirrors it (core/mirror.py), where the result has the drawn mesh's topology; else
+    None.
+    """
+    mirrors = []
+    for mod in obj.modifiers:
+        if not (mod.show_render or mod.show_viewport):
+            continue
+        if mod.type == "MIRROR":
+            mirrors.append(mod)
+        elif mod.type == "NODES":
+            group = getattr(mod, "node_group", None)
+            if group is None or not group.name.startswith(STILL_NODE_GROUPS):
+                return None
+        elif mod.type not in DEFORMING_MODIFIERS:
+            return None
+    if len(mirrors) != 1 or any(mirrors[0].use_bisect_axis):
+        return None
+    mod = mirrors[0]
+    frame = None
+    if mod.mirror_object is not None:
+        frame = np.array(obj.matrix_world.inverted() @ mod.mirror_object.matrix_world)
+    co = np.empty(len(base.vertices) * 3, np.float64)
+    base.vertices.foreach_get("co", co)
+    positions, (corner_vert, loop_start) = co.reshape(-1, 3), _faces(base)
+    for axis in range(3):
+        if mod.use_axis[axis]:
+            positions, corner_vert, loop_start = mirror.mirror_once(
+                positions,
+                corner_vert,
+                loop_start,
+                mirror.reflection(axis, frame),
+                float(mod.merge_threshold) if mod.use_mirror_merge else None,
+            )
+    theirs = _faces(evaluated)
+    if len(positions) != len(evaluated.vertices) or not all(
+        np.array_equal(a, b) for a, b in zip((corner_vert, loop_start), theirs, strict=True)
+    ):
+        return None
+    return positions
+
+
 def _lookup(
     obj: Any,
     base_obj: Any,
@@ -188,17 +256,24 @@ def _lookup(
         return None, False
     corner_vert, loop_start = faces = _faces(base)
     source = "base mesh"
+    rest: np.ndarray | None = None  # positions the patches are made at, where not the mesh's own
     if not same_topology(obj.data, base, faces):
-        if not still_modifiers(base_obj):
-            notes.append(
-                f"'{name}' has no UV map and modifiers that change its topology and may move it: box "
-                "projection (Unwrap for Hatching puts lapped patches on the base mesh, which such modifiers "
-                "carry)"
-            )
-            return None, False
-        # Its evaluated mesh is the same every frame: the patches are made on it, as drawn.
-        base, source = obj.data, "evaluated mesh"
-        corner_vert, loop_start = _faces(base)
+        if still_modifiers(base_obj):
+            # Its evaluated mesh is the same every frame: the patches are made on it, as drawn.
+            base, source = obj.data, "evaluated mesh"
+            corner_vert, loop_start = _faces(base)
+        else:
+            rest = mirrored_rest(base_obj, base, obj.data)
+            if rest is None:
+                notes.append(
+                    f"'{name}' has no UV map and modifiers that change its topology and may move it: box "
+                    "projection (Unwrap for Hatching puts lapped patches on the base mesh, which such "
+                    "modifiers carry)"
+                )
+                return None, False
+            # A Mirror before deforming modifiers: made on the mirrored base mesh at rest, drawn deformed.
+            base, source = obj.data, "mirrored base mesh"
+            corner_vert, loop_start = _faces(base)
     n_loops = len(base.loops)
     n_tri = n_loops - 2 * len(loop_start)  # a face of k corners makes k - 2 triangles
     if n_tri > MAX_TRIANGLES:
@@ -212,8 +287,11 @@ def _lookup(
         return None, False
     # Keyed by what the patches are made from, read the cheap way (every frame of an animation looks its
     # mesh up): positions and faces; triangles follow from them (for one Blender version).
-    co = np.empty(len(base.vertices) * 3, np.float32)
-    base.vertices.foreach_get("co", co)
+    if rest is None:
+        co = np.empty(len(base.vertices) * 3, np.float32)
+        base.vertices.foreach_get("co", co)
+    else:
+        co = rest.astype(np.float32).ravel()
     try:
         painted = stroke_guide.painted(base, guide)
     except ValueError as exc:
@@ -249,7 +327,7 @@ def _lookup(
     if values is None:
         t0 = time.perf_counter()
         try:
-            arrays = unwrap.base_arrays(base)
+            arrays = unwrap.base_arrays(base, rest)
             values, n_patches, split = unwrap.lapped_values(
                 arrays, n_loops, tiles_per_unit, angle, guide, painted
             )

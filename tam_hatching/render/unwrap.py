@@ -157,15 +157,21 @@ def hard_flags(mesh: Any) -> tuple[np.ndarray, np.ndarray]:
     return ~flat, sharp
 
 
-def base_arrays(mesh: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def base_arrays(
+    mesh: Any, rest: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """What lapped patches are made from, read from a mesh: vertex positions (V, 3) float64, triangles'
     vertices and loops (T, 3) int64, each triangle's polygon (T,), and per triangle edge (corner k to
     k + 1) whether a crease may cut it (T, 3): its polygon is flat-shaded or the edge is marked sharp.
+    ``rest``: positions (V, 3) to take instead of the mesh's own (a deformed mesh's rest shape).
     """
     mesh.calc_loop_triangles()
     n_tri = len(mesh.loop_triangles)
     co = np.empty(len(mesh.vertices) * 3, np.float64)
-    mesh.vertices.foreach_get("co", co)
+    if rest is None:
+        mesh.vertices.foreach_get("co", co)
+    else:
+        co[:] = np.asarray(rest, np.float64).ravel()
     tri_verts = np.empty(n_tri * 3, np.int64)
     mesh.loop_triangles.foreach_get("vertices", tri_verts)
     tri_loops = np.empty(n_tri * 3, np.int64)
