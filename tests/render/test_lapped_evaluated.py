@@ -19,7 +19,8 @@ pytestmark = pytest.mark.blender
 
 RES = 400  # px wide, half as high: 5 m across
 STEP = 4
-MIRRORED = SCENE_PRELUDE + snippet("lapped_evaluated/mirrored")
+TORI = SCENE_PRELUDE + snippet("lapped_evaluated/tori_prelude")
+MIRRORED = TORI + snippet("lapped_evaluated/mirrored")
 
 
 def _radial_error(
@@ -65,7 +66,7 @@ def test_a_mirrored_subdivided_mesh_gets_patches_made_on_its_evaluated_mesh(
     assert r["unchanged"]
 
 
-RIGGED_MIRROR = SCENE_PRELUDE + snippet("lapped_evaluated/rigged_mirror")
+RIGGED_MIRROR = TORI + snippet("lapped_evaluated/rigged_mirror")
 
 
 def test_a_mirrored_mesh_bent_by_an_armature_keeps_its_strokes(tmp_path, tmp_path_factory, blender_user_dirs):

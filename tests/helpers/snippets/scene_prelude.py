@@ -83,6 +83,23 @@ def add_plane(size=2.0, location=(0, 0, 0), tam=None, scheme="VOLUME", scale=1.0
     return ob
 
 
+def add_bone_rig(ob):
+    """An armature of one bone from (0, 0, -1) to (0, 0, 1), every vertex of ``ob`` bound to it with weight
+    1 by an Armature modifier (after the others); returns the pose bone (its local x is the world x).
+    """
+    arm_data = bpy.data.armatures.new("rig")
+    rig = bpy.data.objects.new("rig", arm_data)
+    scene.collection.objects.link(rig)
+    bpy.context.view_layer.objects.active = rig
+    bpy.ops.object.mode_set(mode="EDIT")
+    bone = arm_data.edit_bones.new("bone")
+    bone.head, bone.tail = (0, 0, -1), (0, 0, 1)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    ob.vertex_groups.new(name="bone").add(list(range(len(ob.data.vertices))), 1.0, "REPLACE")
+    ob.modifiers.new("rig", "ARMATURE").object = rig
+    return rig.pose.bones["bone"]
+
+
 def render_png(path):
     scene.render.filepath = str(path)
     bpy.ops.render.render(write_still=True)

@@ -1,8 +1,8 @@
 """Shared Blender snippet of the deformation tests (helpers/form.py RIGGED_TUBE), run after scene_prelude;
 argv: TAM path, output folder, size in px, helpers/form.py tube_file's file.  An orthographic front view of
 100 px per metre and a tube `cyl` (radius 0.5, height 2, no UV map, its x from -0.65 to 0.35 m) bound with
-weight 1 to the bone of `rig` (pose bone `pose`), with a shape key `key` that moves it 0.3 m along x
-(value 0).
+weight 1 to a bone (scene_prelude.add_bone_rig; pose bone `pose`), with a shape key `key` that moves it
+0.3 m along x (value 0).
 """
 
 import json
@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from ..child import bpy
-    from ..scene_prelude import add_camera, add_sun, load_tam, math, scene, setup_render, sys
+    from ..scene_prelude import add_bone_rig, add_camera, add_sun, load_tam, math, scene, setup_render, sys
 
 tam_path, out, res = sys.argv[1], sys.argv[2], int(sys.argv[3])
 tube = json.loads(Path(sys.argv[4]).read_text())
@@ -27,17 +27,7 @@ scene.collection.objects.link(cyl)
 cyl.location.x = -0.15
 cyl.tam_hatching.tam = tam
 cyl.tam_hatching.stroke_scale = 2.0
-arm_data = bpy.data.armatures.new("rig")
-rig = bpy.data.objects.new("rig", arm_data)
-scene.collection.objects.link(rig)
-bpy.context.view_layer.objects.active = rig
-bpy.ops.object.mode_set(mode="EDIT")
-bone = arm_data.edit_bones.new("bone")
-bone.head, bone.tail = (0, 0, -1), (0, 0, 1)
-bpy.ops.object.mode_set(mode="OBJECT")
-cyl.vertex_groups.new(name="bone").add(list(range(len(mesh.vertices))), 1.0, "REPLACE")
-cyl.modifiers.new("rig", "ARMATURE").object = rig
-pose = rig.pose.bones["bone"]
+pose = add_bone_rig(cyl)
 cyl.shape_key_add(name="Basis")
 key = cyl.shape_key_add(name="moved")
 for point in key.data:
