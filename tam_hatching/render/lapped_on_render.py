@@ -152,12 +152,17 @@ def still_modifiers(obj: Any) -> bool:
         if not (mod.show_render or mod.show_viewport):
             continue
         if mod.type == "NODES":
-            group = getattr(mod, "node_group", None)
-            if group is None or not group.name.startswith(STILL_NODE_GROUPS):
+            if not _still_nodes(mod):
                 return False
         elif mod.type not in STILL_MODIFIERS:
             return False
     return True
+
+
+def _still_nodes(mod: Any) -> bool:
+    """Whether a geometry nodes modifier runs a group known to keep the geometry (STILL_NODE_GROUPS)."""
+    group = getattr(mod, "node_group", None)
+    return group is not None and bool(group.name.startswith(STILL_NODE_GROUPS))
 
 
 def _fcurves(anim: Any) -> list[Any]:
@@ -207,8 +212,7 @@ def mirrored_rest(obj: Any, base: Any, evaluated: Any) -> np.ndarray | None:
         if mod.type == "MIRROR":
             mirrors.append(mod)
         elif mod.type == "NODES":
-            group = getattr(mod, "node_group", None)
-            if group is None or not group.name.startswith(STILL_NODE_GROUPS):
+            if not _still_nodes(mod):
                 return None
         elif mod.type not in DEFORMING_MODIFIERS:
             return None
