@@ -33,6 +33,7 @@ from .mesh_geometry import MeshGeometry
 
 SYMMETRIES = (2, 4)
 _DEFAULT_GUIDE = (0.0, 0.0, 1.0)
+_DEFAULT_GUIDE_WEIGHT = 0.5  # the fallback's own weight, whatever the given guide's (0 would leave none)
 
 
 @dataclass(frozen=True)
@@ -206,7 +207,8 @@ def direction_field(
         if g is None or (g is _DEFAULT_GUIDE and mass.sum() >= 1e-3 * mu.sum()):
             continue
         gu, gv = _guide_in_frames(geo, g)
-        m_guide = guide_weight * mu * (1 - aniso) ** 2 * (gu**2 + gv**2)
+        weight = _DEFAULT_GUIDE_WEIGHT if g is _DEFAULT_GUIDE else guide_weight
+        m_guide = weight * mu * (1 - aniso) ** 2 * (gu**2 + gv**2)
         b = b + m_guide * np.exp(1j * symmetry * np.arctan2(gv, gu))
         mass = mass + m_guide
 

@@ -5,8 +5,10 @@ modifier deforms (an Armature), whose rest shape Blender does not hand over.
 Blender's order, per mirrored axis in turn (X, Y, Z), each on the result of the last: the vertices as they
 were, then the mirrored copy of each vertex not merged (one closer than the merge distance to its mirror
 image is merged into itself); the faces as they were, then each face's mirrored copy with its corners in
-reverse order from its first (so its normal keeps pointing out). The caller compares the result with the
-drawn mesh's topology, and keeps to other means where they differ (a bisect, a clip, a newer Blender).
+reverse order from its first (so its normal keeps pointing out); a merged vertex moves to the midpoint of
+itself and its image. The caller compares the result with the drawn mesh's topology, and keeps to other
+means where they differ (a bisect; a Mirror of an old file, which merges in the legacy order; a newer
+Blender).
 """
 
 from __future__ import annotations
@@ -38,6 +40,8 @@ def mirror_once(
     k = np.arange(n_l) - ls[face_of]
     source = ls[face_of] + (counts[face_of] - k) % counts[face_of]
     cv = np.asarray(corner_vert, np.int64)
+    # A merged vertex moves to the midpoint of itself and its image, onto the plane, as Blender's does.
+    p = np.where(merged[:, None], 0.5 * (p + image), p)
     return (
         np.concatenate([p, image[~merged]]),
         np.concatenate([cv, new_index[cv[source]]]),

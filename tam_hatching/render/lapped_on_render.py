@@ -137,15 +137,19 @@ STILL_NODE_GROUPS = ("Smooth by Angle",)
 
 def still_modifiers(obj: Any) -> bool:
     """Whether an object's mesh comes out of its modifier stack the same at every frame: every enabled
-    modifier one of STILL_MODIFIERS (or a still geometry nodes group), none animated, no shape keys.
+    modifier one of STILL_MODIFIERS (or a still geometry nodes group) and reading no other object (a
+    mirror object, an Array's offset object may move), none animated (in its action or its NLA strips),
+    no shape keys, no armature or lattice parent deforming it.
     """
     mesh = obj.data
     if getattr(mesh, "shape_keys", None) is not None:
         return False
+    if getattr(obj, "parent_type", "OBJECT") in ("ARMATURE", "LATTICE"):
+        return False
     anim = getattr(obj, "animation_data", None)
     if anim is not None and (
         any(c.data_path.startswith("modifiers") for c in anim.drivers)
-        or (anim.action is not None and any(c.data_path.startswith("modifiers") for c in _fcurves(anim)))
+        or any(c.data_path.startswith("modifiers") for c in _fcurves(anim))
     ):
         return False
     for mod in obj.modifiers:
@@ -154,9 +158,15 @@ def still_modifiers(obj: Any) -> bool:
         if mod.type == "NODES":
             if not _still_nodes(mod):
                 return False
-        elif mod.type not in STILL_MODIFIERS:
+        elif mod.type not in STILL_MODIFIERS or any(
+            getattr(mod, name, None) is not None for name in _OBJECT_INPUTS
+        ):
             return False
     return True
+
+
+# Modifier settings that name another object (whose motion would move the mesh).
+_OBJECT_INPUTS = ("mirror_object", "offset_object", "start_cap", "end_cap", "curve", "object")
 
 
 def _still_nodes(mod: Any) -> bool:
@@ -166,13 +176,19 @@ def _still_nodes(mod: Any) -> bool:
 
 
 def _fcurves(anim: Any) -> list[Any]:
-    """An animation's F-curves: the action's own (4.x) or those of its layered slots (5.x)."""
-    action = anim.action
-    curves = list(getattr(action, "fcurves", []) or [])
-    for layer in getattr(action, "layers", []) or []:
-        for strip in layer.strips:
-            for bag in getattr(strip, "channelbags", []) or []:
-                curves.extend(bag.fcurves)
+    """An animation's F-curves, of its action and of its NLA strips' actions: each action's own (4.x) or
+    those of its layered slots (5.x).
+    """
+    actions = [anim.action] if anim.action is not None else []
+    for track in getattr(anim, "nla_tracks", []) or []:
+        actions.extend(strip.action for strip in track.strips if strip.action is not None)
+    curves: list[Any] = []
+    for action in actions:
+        curves.extend(getattr(action, "fcurves", []) or [])
+        for layer in getattr(action, "layers", []) or []:
+            for strip in layer.strips:
+                for bag in getattr(strip, "channelbags", []) or []:
+                    curves.extend(bag.fcurves)
     return curves
 
 
@@ -221,6 +237,12 @@ def mirrored_rest(obj: Any, base: Any, evaluated: Any) -> np.ndarray | None:
     mod = mirrors[0]
     frame = None
     if mod.mirror_object is not None:
+        # A scale of 0 (an object hidden by scaling it away) has no inverse: no mirror plane to lay out.
+        if (
+            abs(obj.matrix_world.determinant()) < 1e-12
+            or abs(mod.mirror_object.matrix_world.determinant()) < 1e-12
+        ):
+            return None
         frame = np.array(obj.matrix_world.inverted() @ mod.mirror_object.matrix_world)
     co = np.empty(len(base.vertices) * 3, np.float64)
     base.vertices.foreach_get("co", co)
@@ -313,7 +335,11 @@ def _lookup(
         float(guide.strength),
         bpy.app.version_string,
     )
-    shape_of = (co, corner_vert, loop_start, *unwrap.hard_flags(base))
+    shape_of: tuple[np.ndarray, ...] = (co, corner_vert, loop_start, *unwrap.hard_flags(base))
+    if rest is not None:
+        # Triangulated as drawn (posed), not at rest: a quad's diagonal follows the pose, so it keys too.
+        base.calc_loop_triangles()
+        shape_of = (*shape_of, _ints(base.loop_triangles, "vertices", len(base.loop_triangles) * 3))
     key = lapped_cache.mesh_key(shape_of if painted is None else (*shape_of, painted), params)
     values = _MEMORY.get(key)
     if values is not None:

@@ -34,8 +34,11 @@ def of_settings(settings: Any) -> StrokeGuide:
 
 def painted_attribute(mesh: Any, name: str) -> np.ndarray:
     """A guide painted on ``mesh`` as the attribute ``name``, per vertex (V, 3) in object space: a vector
-    attribute as it is, a colour one as 2 x its displayed value - 1 (mid grey: none), per face corner
-    averaged over each vertex's corners. ValueError where there is no such attribute of a usable kind.
+    attribute as it is, a colour one as 2 x its displayed value - 1 (mid grey: none; a new colour attribute
+    is black, a strong diagonal, until filled grey), per face corner averaged over each vertex's corners
+    (opposite vectors cancel). A Mirror copies it unreflected: on the mirrored half a painted direction
+    is not the mirror image of the original's (axis guides are). ValueError where there is no such
+    attribute of a usable kind.
     """
     attr = mesh.attributes.get(name) if name else None
     if attr is None:

@@ -64,6 +64,9 @@ def test_a_mirrored_subdivided_mesh_gets_patches_made_on_its_evaluated_mesh(
     # Made once and cached: the second render draws the same pixels; the mesh is left as it was.
     assert np.array_equal(darkness(r["mirrored"]), darkness(r["again"]))
     assert r["unchanged"]
+    assert r["still: subsurf"] is True
+    for case in ("mirror object", "armature parent", "animated in a strip"):
+        assert r[f"still: {case}"] is False, case
 
 
 RIGGED_MIRROR = TORI + snippet("lapped_evaluated/rigged_mirror")

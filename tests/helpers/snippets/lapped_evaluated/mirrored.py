@@ -6,8 +6,10 @@ projection), last the right one alone without modifiers (patches made on the bas
 
 from typing import TYPE_CHECKING
 
+from tam_hatching.render.lapped_on_render import still_modifiers
+
 if TYPE_CHECKING:
-    from ..child import emit
+    from ..child import bpy, emit
     from ..scene_prelude import render_png
     from .tori_prelude import mesh, out, torus
 
@@ -27,4 +29,21 @@ torus.modifiers.remove(torus.modifiers["mirror"])
 torus.modifiers.remove(torus.modifiers["subsurf"])
 print("-- plain", flush=True)
 r["plain"] = render_png(f"{out}/plain.png")  # one torus, no modifiers: patches made on the base mesh
+# Which stacks count as still: a Subdivision Surface alone; not one with a mirror object (it may move),
+# an armature parent, or a modifier animated in an NLA strip.
+subsurf = torus.modifiers.new("subsurf", "SUBSURF")
+r["still: subsurf"] = still_modifiers(torus)
+mirror = torus.modifiers.new("mirror", "MIRROR")
+mirror.mirror_object = bpy.data.objects.new("plane", None)
+r["still: mirror object"] = still_modifiers(torus)
+torus.modifiers.remove(mirror)
+torus.parent = bpy.data.objects.new("rig", bpy.data.armatures.new("rig"))
+torus.parent_type = "ARMATURE"
+r["still: armature parent"] = still_modifiers(torus)
+torus.parent = None
+subsurf.keyframe_insert("levels", frame=1)
+track = torus.animation_data.nla_tracks.new()
+track.strips.new("levels", 1, torus.animation_data.action)
+torus.animation_data.action = None
+r["still: animated in a strip"] = still_modifiers(torus)
 emit(r)
