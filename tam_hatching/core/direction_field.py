@@ -201,16 +201,19 @@ def direction_field(
     b = m_curv * np.exp(1j * symmetry * curv.major_angle)
     mass = m_curv.copy()
 
-    # A guide that leaves (nearly) every vertex without a target (rings about the normal of a plane)
-    # is topped up by +Z, as no guide is.
-    for g in (guide, _DEFAULT_GUIDE):
-        if g is None or (g is _DEFAULT_GUIDE and mass.sum() >= 1e-3 * mu.sum()):
-            continue
+    def guided(g: tuple[float, float, float] | np.ndarray, weight: float) -> tuple[np.ndarray, np.ndarray]:
+        """The target's and the mass' terms of guide g at its weight."""
         gu, gv = _guide_in_frames(geo, g)
-        weight = _DEFAULT_GUIDE_WEIGHT if g is _DEFAULT_GUIDE else guide_weight
         m_guide = weight * mu * (1 - aniso) ** 2 * (gu**2 + gv**2)
-        b = b + m_guide * np.exp(1j * symmetry * np.arctan2(gv, gu))
-        mass = mass + m_guide
+        return m_guide * np.exp(1j * symmetry * np.arctan2(gv, gu)), m_guide
+
+    if guide is not None:
+        db, dm = guided(guide, guide_weight)
+        b, mass = b + db, mass + dm
+    # Where (nearly) no vertex has a target (a sphere, or rings about a plane's normal), +Z as the guide.
+    if mass.sum() < 1e-3 * mu.sum():
+        db, dm = guided(_DEFAULT_GUIDE, _DEFAULT_GUIDE_WEIGHT)
+        b, mass = b + db, mass + dm
 
     op = _ConnectionLaplacian(geo, edge_transport(geo, symmetry), mass)
     # A small ridge makes the system definite where no vertex has a target and the transport has no

@@ -527,17 +527,17 @@ def lapped_patches(
     share = np.empty_like(alpha)
     share[order] = alpha[order] * np.exp(before)
 
-    corner_uv, corner_w, face_patch, kept = _slots(
-        fp_face, fp_patch, fp_corner, group, n_f, share, uv + offset, slots
-    )
+    corner_w, face_patch, kept, slot = _slots(fp_face, fp_patch, fp_corner, group, n_f, share, slots)
     if iterations:
         # Refined where the patches show, the face pairs kept in a slot (half of them or fewer: the rest lie
         # under other patches), which the layering picks from the splotches alone.
         uv = _refine(
             geo, pairs, fp_face[kept], fp_corner[kept], face_w[kept], scale, stroke_angle, iterations
         )
-        corner_uv = _slots(fp_face, fp_patch, fp_corner, group, n_f, share, uv + offset, slots)[0]
     uv = uv + offset
+    corner_uv = np.zeros((n_f, 3, slots, 2), np.float32)
+    for c in range(3):
+        corner_uv[fp_face[kept], c, slot] = uv[fp_corner[kept, c]]
     return LappedPatches(
         corner_uv=corner_uv,
         corner_weight=corner_w,
@@ -560,12 +560,12 @@ def _slots(
     group: np.ndarray | None,
     n_f: int,
     share: np.ndarray,
-    uv: np.ndarray,
     k: int,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The K best patches per polygon (those holding all its triangles, by summed share; group None: each
-    triangle its own polygon) and their per-corner coordinates and renormalised shares; a polygon no single
-    patch holds whole chooses per triangle instead. Last, the face pairs kept (indices into fp_face).
+    triangle its own polygon; a polygon no single patch holds whole chooses per triangle instead): their
+    renormalised shares per corner (F, 3, K), the patch per slot (F, K), and the face pairs kept (indices
+    into fp_face) with each one's slot, for their coordinates.
     """
     n_patch = int(fp_patch.max()) + 1
     score = share[fp_corner].sum(axis=1)
@@ -595,13 +595,11 @@ def _slots(
     f, s, corner = fp_face[keep], fr[keep], fp_corner[keep]
     face_patch = np.full((n_f, k), -1, np.int32)
     face_patch[f, s] = fp_patch[keep]
-    corner_uv = np.zeros((n_f, 3, k, 2), np.float32)
     corner_w = np.zeros((n_f, 3, k))
     for c in range(3):
-        corner_uv[f, c, s] = uv[corner[:, c]]
         corner_w[f, c, s] = share[corner[:, c]]
     total = corner_w.sum(axis=2, keepdims=True)
     empty = total[..., 0] <= 0
     corner_w = np.where(total > 0, corner_w / np.maximum(total, 1e-300), 0.0)
     corner_w[..., 0] = np.where(empty, 1.0, corner_w[..., 0])
-    return corner_uv, corner_w.astype(np.float32), face_patch, index[keep]
+    return corner_w.astype(np.float32), face_patch, index[keep], s

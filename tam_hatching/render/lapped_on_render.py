@@ -152,9 +152,7 @@ def still_modifiers(obj: Any) -> bool:
         or any(c.data_path.startswith("modifiers") for c in _fcurves(anim))
     ):
         return False
-    for mod in obj.modifiers:
-        if not (mod.show_render or mod.show_viewport):
-            continue
+    for mod in _enabled(obj):
         if mod.type == "NODES":
             if not _still_nodes(mod):
                 return False
@@ -167,6 +165,18 @@ def still_modifiers(obj: Any) -> bool:
 
 # Modifier settings that name another object (whose motion would move the mesh).
 _OBJECT_INPUTS = ("mirror_object", "offset_object", "start_cap", "end_cap", "curve", "object")
+
+
+def _enabled(obj: Any) -> list[Any]:
+    """An object's modifiers on in a render or a viewport."""
+    return [mod for mod in obj.modifiers if mod.show_render or mod.show_viewport]
+
+
+def stack_signature(obj: Any) -> tuple[tuple[str, bool, bool], ...]:
+    """An object's modifier stack as types and switches: cheap to read every frame, and it changes where
+    a modifier is added, taken away or switched (which can change the mesh the patches are made on).
+    """
+    return tuple((mod.type, mod.show_render, mod.show_viewport) for mod in obj.modifiers)
 
 
 def _still_nodes(mod: Any) -> bool:
@@ -222,9 +232,7 @@ def mirrored_rest(obj: Any, base: Any, evaluated: Any) -> np.ndarray | None:
     None.
     """
     mirrors = []
-    for mod in obj.modifiers:
-        if not (mod.show_render or mod.show_viewport):
-            continue
+    for mod in _enabled(obj):
         if mod.type == "MIRROR":
             mirrors.append(mod)
         elif mod.type == "NODES":
@@ -264,6 +272,32 @@ def mirrored_rest(obj: Any, base: Any, evaluated: Any) -> np.ndarray | None:
     return positions
 
 
+def _source(
+    obj: Any, base_obj: Any, notes: list[str]
+) -> tuple[Any, str, np.ndarray | None, tuple[np.ndarray, np.ndarray]] | None:
+    """What an evaluated object's patches are made from: the mesh whose corners they follow, its name in
+    the cache key, the positions to make them at where not that mesh's own, and its faces (``_faces``);
+    None (a note says why) where they cannot be carried onto the drawn mesh.
+    """
+    base = base_obj.data
+    faces = _faces(base)
+    if same_topology(obj.data, base, faces):
+        return base, "base mesh", None, faces
+    if still_modifiers(base_obj):
+        # Its evaluated mesh is the same every frame: the patches are made on it, as drawn.
+        return obj.data, "evaluated mesh", None, _faces(obj.data)
+    rest = mirrored_rest(base_obj, base, obj.data)
+    if rest is None:
+        notes.append(
+            f"'{base_obj.name}' has no UV map and modifiers that change its topology and may move it: box "
+            "projection (Unwrap for Hatching puts lapped patches on the base mesh, which such modifiers "
+            "carry)"
+        )
+        return None
+    # A Mirror before deforming modifiers: made on the mirrored base mesh at rest, drawn deformed.
+    return obj.data, "mirrored base mesh", rest, _faces(obj.data)
+
+
 def _lookup(
     obj: Any,
     base_obj: Any,
@@ -276,30 +310,13 @@ def _lookup(
     """``patches`` and whether they stand in: with ``remake`` False, patches that are neither in memory
     nor on disk are not made, and the object's last ones stand in where its face corners are the same.
     """
-    base = base_obj.data
     name = base_obj.name
-    if base is None or not hasattr(base, "loops"):
+    if base_obj.data is None or not hasattr(base_obj.data, "loops"):
         return None, False
-    corner_vert, loop_start = faces = _faces(base)
-    source = "base mesh"
-    rest: np.ndarray | None = None  # positions the patches are made at, where not the mesh's own
-    if not same_topology(obj.data, base, faces):
-        if still_modifiers(base_obj):
-            # Its evaluated mesh is the same every frame: the patches are made on it, as drawn.
-            base, source = obj.data, "evaluated mesh"
-            corner_vert, loop_start = _faces(base)
-        else:
-            rest = mirrored_rest(base_obj, base, obj.data)
-            if rest is None:
-                notes.append(
-                    f"'{name}' has no UV map and modifiers that change its topology and may move it: box "
-                    "projection (Unwrap for Hatching puts lapped patches on the base mesh, which such "
-                    "modifiers carry)"
-                )
-                return None, False
-            # A Mirror before deforming modifiers: made on the mirrored base mesh at rest, drawn deformed.
-            base, source = obj.data, "mirrored base mesh"
-            corner_vert, loop_start = _faces(base)
+    found = _source(obj, base_obj, notes)
+    if found is None:
+        return None, False
+    base, source, rest, (corner_vert, loop_start) = found
     n_loops = len(base.loops)
     n_tri = n_loops - 2 * len(loop_start)  # a face of k corners makes k - 2 triangles
     if n_tri > MAX_TRIANGLES:
@@ -402,7 +419,7 @@ def with_patches(
     wanted = recipe(base_obj, scene, settings)
     # The arrays of an unchanged mesh come back from the frames' cache: so does their patched twin, unless
     # a modifier added or taken away changed which mesh the patches may be made on.
-    memo_key = (wanted, still_modifiers(base_obj))
+    memo_key = (wanted, stack_signature(base_obj))
     memo = getattr(arrays, "_with_patches", None)
     if memo is not None and memo[0] == memo_key:
         out: MeshArrays = memo[1]

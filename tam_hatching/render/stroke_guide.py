@@ -28,8 +28,9 @@ DEFAULT_GUIDE = StrokeGuide()
 
 def of_settings(settings: Any) -> StrokeGuide:
     """The guide of an object's TAM settings (``obj.tam_hatching``)."""
-    s = settings
-    return StrokeGuide(str(s.stroke_guide), float(s.guide_strength), str(s.guide_attribute))
+    return StrokeGuide(
+        str(settings.stroke_guide), float(settings.guide_strength), str(settings.guide_attribute)
+    )
 
 
 def painted_attribute(mesh: Any, name: str) -> np.ndarray:
